@@ -1,0 +1,29 @@
+//! # odsmc-lti — the linear-systems core of odsmc
+//!
+//! State-space systems in continuous and discrete time and the textbook operations the sliding
+//! mode designs of N. O. Lai's thesis need, named as in python-control:
+//!
+//! | module | contents |
+//! |---|---|
+//! | [`statespace`] | [`StateSpace`] (validated on construction), poles, [`StateSpace::c2d`] |
+//! | [`expm`] | matrix exponential (scaling and squaring, Padé 13), zero-order hold |
+//! | [`analysis`] | controllability/observability (staircase decision, PBH margins), minimality |
+//! | [`controller`] | [`Controller`]: the one LTI controller representation of every design |
+//! | [`linalg`] | ranks, null spaces, eigenvalues, block assembly on faer matrices |
+//!
+//! Matrices are `faer::Mat<f64>`. Errors are [`LtiError`], whose messages name the matrix and
+//! the condition that failed.
+#![deny(missing_docs)]
+#![allow(non_snake_case)]
+
+pub mod analysis;
+pub mod controller;
+pub mod error;
+pub mod expm;
+pub mod linalg;
+pub mod statespace;
+
+pub use controller::{Controller, ControllerJson};
+pub use error::{LtiError, Result};
+pub use faer::{Mat, MatRef, c64};
+pub use statespace::{Domain, StateSpace};

@@ -1,0 +1,6 @@
+//! # odsmc — discrete-time output-feedback sliding mode control
+#![deny(missing_docs)]
+#![allow(non_snake_case)]
+
+pub use odsmc_lmi as lmi;
+pub use odsmc_lti as lti;

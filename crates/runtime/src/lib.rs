@@ -1,0 +1,3 @@
+//! # odsmc-runtime — embedded controller runtime
+#![cfg_attr(not(test), no_std)]
+#![deny(missing_docs)]
