@@ -1,3 +1,8 @@
-//! Library half of the `odsmc` command-line tool (spec files, reports), shared with tests and the fuzz target.
+//! Library half of the `odsmc` command-line tool: one module per subcommand (each with its clap
+//! `Args` and a `run` function), the spec-file loader and the report printers. The binary
+//! (`main.rs`) only dispatches, so tests and the fuzz target can call everything here.
 #![deny(missing_docs)]
 #![allow(non_snake_case)]
+
+pub mod commands;
+pub mod exit;

@@ -1,0 +1,2 @@
+//! One module per `odsmc` subcommand. Each has a clap `Args` struct and
+//! `pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode>`.
