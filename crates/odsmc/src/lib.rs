@@ -2,5 +2,9 @@
 #![deny(missing_docs)]
 #![allow(non_snake_case)]
 
+pub mod canonical;
+pub mod error;
+
+pub use error::{DesignError, Result};
 pub use odsmc_lmi as lmi;
 pub use odsmc_lti as lti;
