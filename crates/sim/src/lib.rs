@@ -2,6 +2,9 @@
 #![deny(missing_docs)]
 #![allow(non_snake_case)]
 
+pub mod error;
+pub mod integrate;
 pub mod model;
 
+pub use error::{Result, SimError};
 pub use model::ContinuousModel;
