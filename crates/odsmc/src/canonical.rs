@@ -24,9 +24,7 @@
 //! reported.
 
 use crate::error::{DesignError, Result};
-use odsmc_lti::linalg::{
-    EPS, frobenius, inverse, max_abs, max_abs_diff, rank, singular_values, svd_full, vstack,
-};
+use odsmc_lti::linalg::{EPS, frobenius, inverse, max_abs, max_abs_diff, rank, singular_values, svd_full, vstack};
 use odsmc_lti::{Mat, MatRef};
 
 /// Residuals of the canonical-form identities, each relative to the size of the data.
@@ -228,7 +226,9 @@ impl CanonicalForm {
             ("the last p columns of L = C G⁻¹ must form an orthogonal T", r.t_orthogonality),
         ] {
             if v > tol {
-                return Err(DesignError::NotCanonical { detail: format!("{name}; relative residual {v:.3e} > tolerance {tol:.1e}") });
+                return Err(DesignError::NotCanonical {
+                    detail: format!("{name}; relative residual {v:.3e} > tolerance {tol:.1e}"),
+                });
             }
         }
         Ok(form)
