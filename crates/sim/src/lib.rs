@@ -2,9 +2,18 @@
 #![deny(missing_docs)]
 #![allow(non_snake_case)]
 
+pub mod engine;
 pub mod error;
 pub mod integrate;
+pub mod law;
 pub mod model;
+pub mod plant;
+pub mod signal;
+pub mod trajectory;
 
+pub use engine::{SimOptions, Simulation, simulate};
 pub use error::{Result, SimError};
+pub use law::{ControlLaw, LtiLaw, StateLayout};
 pub use model::ContinuousModel;
+pub use plant::{Integrator, LtiModel, Plant};
+pub use trajectory::{Signal, Trajectory};

@@ -28,4 +28,10 @@ pub trait ContinuousModel {
     fn output_names(&self) -> Vec<String> {
         (1..=self.ny()).map(|i| format!("y{i}")).collect()
     }
+    /// Actuator limits of the model's inputs (position saturation and rate limits), which the
+    /// simulation engine applies to the controller output unless the caller overrides them.
+    /// Default: none.
+    fn actuator_limits(&self) -> Option<crate::signal::ActuatorLimits> {
+        None
+    }
 }
