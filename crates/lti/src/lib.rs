@@ -21,6 +21,7 @@ pub mod controller;
 pub mod error;
 pub mod expm;
 pub mod linalg;
+pub mod mateqn;
 pub mod statespace;
 
 pub use controller::{Controller, ControllerJson};
