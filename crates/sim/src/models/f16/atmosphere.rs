@@ -69,13 +69,13 @@ mod tests {
 
     #[test]
     fn sea_level_values_follow_from_the_constants() {
-        // Hand computation: a0 = sqrt(1.4·1716.3·519) = 1116.4 ft/s; q̄ at 502 ft/s =
-        // ½·0.002377·502² = 299.50 lbf/ft².
+        // Hand computation: a0 = sqrt(1.4·1716.3·519) = 1116.72 ft/s; q̄ at 502 ft/s =
+        // ½·0.002377·502² = 299.507 lbf/ft².
         let d = air_data(502.0, 0.0);
         assert_eq!(d.density_slug_ft3, 2.377e-3);
         assert!((d.speed_of_sound_ft_s - (1.4f64 * 1716.3 * 519.0).sqrt()).abs() < 1e-12);
-        assert!((d.speed_of_sound_ft_s - 1116.4).abs() < 0.05);
-        assert!((d.qbar_psf - 299.50).abs() < 0.005);
+        assert!((d.speed_of_sound_ft_s - 1116.72).abs() < 0.005);
+        assert!((d.qbar_psf - 299.507).abs() < 0.0005);
         assert!((d.mach - 502.0 / d.speed_of_sound_ft_s).abs() < 1e-15);
     }
 

@@ -7,8 +7,8 @@
 //!   5000 ft) these are M = 0.3001 and M = 0.8001.
 //! * **Inside the data**: the trims have α = 8.5° and α = −0.04°, well inside the aerodynamic
 //!   tables (−10°…45°), the elevator is within ±4°, and both Mach numbers are inside the
-//!   thrust tables (0…1; M = 0.8 sits just above a breakpoint, so the linearisation is
-//!   one-sided-free). The tables contain **no compressibility effects** — exactly like the HIRM,
+//!   thrust tables (0…1; M = 0.8001 sits just above the M = 0.8 breakpoint, and the
+//!   linearisation's airspeed step of 1e-3 m/s stays on one side of it). The tables contain **no compressibility effects** — exactly like the HIRM,
 //!   whose data "does not include compressibility effects resulting from high subsonic speeds"
 //!   (§7.2) — so M = 0.8 is as defensible here as it is for the HIRM: a test of the
 //!   controller on a faster, stiffer and differently trimmed airframe, not a transonic model.
