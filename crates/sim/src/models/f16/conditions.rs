@@ -22,8 +22,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::F16Error;
-use super::trim::{TrimCondition, TrimResult, trim};
 use super::M_PER_FT;
+use super::trim::{TrimCondition, TrimResult, trim};
 
 /// c.g. position used for both thesis-analogous conditions (fraction of c̄).
 pub const THESIS_XCG: f64 = 0.30;

@@ -67,8 +67,7 @@ pub(crate) const CM: [[f64; 12]; 5] = [
 /// Damping derivative `CXq(α)` (per unit of `q·c̄/(2V)`).
 pub(crate) const CXQ: [f64; 12] = [-0.267, -0.110, 0.308, 1.34, 2.08, 2.91, 2.76, 2.05, 1.50, 1.49, 1.83, 1.21];
 /// Damping derivative `CZq(α)` (per unit of `q·c̄/(2V)`).
-pub(crate) const CZQ: [f64; 12] =
-    [-8.80, -25.8, -28.9, -31.4, -31.2, -30.7, -27.7, -28.2, -29.0, -29.8, -38.3, -35.3];
+pub(crate) const CZQ: [f64; 12] = [-8.80, -25.8, -28.9, -31.4, -31.2, -30.7, -27.7, -28.2, -29.0, -29.8, -38.3, -35.3];
 /// Damping derivative `Cmq(α)` (per unit of `q·c̄/(2V)`), with the 3rd-edition value −5.40 at
 /// α = −5° (see the module doc).
 pub(crate) const CMQ: [f64; 12] = [-7.21, -5.40, -5.23, -5.26, -6.11, -6.64, -5.69, -6.00, -6.20, -6.40, -6.60, -6.00];

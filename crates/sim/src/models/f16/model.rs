@@ -282,3 +282,103 @@ impl ContinuousModel for F16Longitudinal {
         ["theta [rad]", "alpha [rad]", "q [rad/s]", "V_t [m/s]", "h [m]", "delta_e [rad]"].map(String::from).to_vec()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FT: f64 = M_PER_FT;
+
+    #[test]
+    fn derivative_matches_a_hand_computation() {
+        // V = 500 ft/s, α = θ = 5°, q = 0, h = 0, P = 50 % (military), δe = 0, x_cg = 0.35.
+        // Table values: CX(5°, 0) = −0.004, CZ(5°) = −0.416, CM(5°, 0) = −0.005.
+        // Air data: q̄ = ½·0.002377·500² = 297.125 lbf/ft², M = 500/1116.72.
+        // Military thrust at h = 0 between M = 0.4 (12610) and 0.6 (12640 lbf).
+        let m = WEIGHT_LBF / 32.17;
+        let (g, s, cbar, iyy) = (32.17, 300.0, 11.32, 55_814.0);
+        let qbar = 0.5 * 0.002377 * 500.0 * 500.0;
+        let mach = 500.0 / (1.4f64 * 1716.3 * 519.0).sqrt();
+        let thrust = 12610.0 + (mach - 0.4) / 0.2 * (12640.0 - 12610.0);
+        let a = 5f64.to_radians();
+        let udot = -g * a.sin() + (qbar * s * -0.004 + thrust) / m;
+        let wdot = g * a.cos() + qbar * s * -0.416 / m;
+        let vdot = a.cos() * udot + a.sin() * wdot;
+        let adot = (a.cos() * wdot - a.sin() * udot) / 500.0;
+        let qdot = qbar * s * cbar * -0.005 / iyy;
+
+        let model = F16Longitudinal::default();
+        let x = [500.0 * FT, a, a, 0.0, 0.0, 50.0, 0.0];
+        let d = model.rates(&x, &[0.0, 0.77]);
+        // Tolerances: the same arithmetic in a different order, 1e-12 relative.
+        assert!((d[VT] - vdot * FT).abs() < 1e-12 * vdot.abs().max(1.0));
+        assert!((d[ALPHA] - adot).abs() < 1e-12 * adot.abs().max(1e-3));
+        assert_eq!(d[THETA], 0.0);
+        assert!((d[Q] - qdot).abs() < 1e-13);
+        assert!(d[ALT].abs() < 1e-12, "θ = α: level flight path");
+        // tgear(0.77) = 50.0038 % and P = 50 %: both at/above 50 %, the afterburner regime of
+        // `pdot` with rate 5 1/s.
+        assert!((d[POWER] - 5.0 * (64.94 * 0.77 - 50.0)).abs() < 1e-12);
+        assert_eq!(d[ELEVATOR], 0.0);
+    }
+
+    #[test]
+    fn actuator_lag_rate_and_position_limits() {
+        let act = ElevatorActuator::default();
+        // Small step: linear lag, 20.2 · 0.01 rad/s.
+        assert!((act.rate(0.0, 0.01) - 0.202).abs() < 1e-15);
+        // Large step: rate limited to 60°/s.
+        assert!((act.rate(0.0, 10f64.to_radians()) - 60f64.to_radians()).abs() < 1e-15);
+        assert!((act.rate(0.0, -10f64.to_radians()) + 60f64.to_radians()).abs() < 1e-15);
+        // Command beyond the stop: the target is 25°.
+        let p = 24.9f64.to_radians();
+        assert!((act.rate(p, 40f64.to_radians()) - 20.2 * 0.1f64.to_radians()).abs() < 1e-12);
+        // At the stop with the command beyond it: no motion.
+        assert_eq!(act.rate(25f64.to_radians(), 1.0), 0.0);
+        assert!(F16Longitudinal::default().with_actuator(ElevatorActuator { bandwidth_rad_s: 0.0, ..act }).is_err());
+    }
+
+    #[test]
+    fn wrong_lengths_give_nan_not_a_panic() {
+        let m = F16Longitudinal::default();
+        let mut dx = [0.0; NX];
+        m.derivative(0.0, &[1.0; 3], &[0.0; NU], &mut dx);
+        assert!(dx.iter().all(|v| v.is_nan()));
+        let mut y = [0.0; 2];
+        m.output(0.0, &[100.0; NX], &[0.0; NU], &mut y);
+        assert!(y.iter().all(|v| v.is_nan()));
+        // Zero airspeed: non-finite derivatives, no panic.
+        m.derivative(0.0, &[0.0, 0.1, 0.1, 0.0, 0.0, 10.0, 0.0], &[0.0, 0.2], &mut dx);
+        assert!(dx.iter().any(|v| !v.is_finite()));
+    }
+
+    #[test]
+    fn names_and_sizes_agree() {
+        let m = F16Longitudinal::default();
+        assert_eq!((m.nx(), m.nu(), m.ny()), (NX, NU, NY));
+        assert_eq!(m.state_names().len(), NX);
+        assert_eq!(m.input_names().len(), NU);
+        assert_eq!(m.output_names()[OUTPUT_THETA], "theta [rad]");
+        let x = [150.0, 0.05, 0.07, 0.01, 300.0, 12.0, -0.02];
+        let mut y = [0.0; NY];
+        m.output(0.0, &x, &[0.0, 0.2], &mut y);
+        assert_eq!(y, [0.07, 0.05, 0.01, 150.0, 300.0, -0.02]);
+        assert!(F16Longitudinal::new(1.2).is_err());
+        assert!(F16Longitudinal::new(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn auxiliary_quantities() {
+        let m = F16Longitudinal::default();
+        // Level flight at α with CZ = −0.416 (α = 5°, δe = 0): n_z = q̄ S 0.416 / W.
+        let x = [500.0 * FT, 5f64.to_radians(), 5f64.to_radians(), 0.0, 0.0, 0.0, 0.0];
+        let aux = m.auxiliary(&x);
+        let qbar = 0.5 * 0.002377 * 500.0 * 500.0;
+        assert!((aux.load_factor - qbar * 300.0 * 0.416 / WEIGHT_LBF).abs() < 1e-12);
+        assert!((aux.dynamic_pressure_pa - qbar * 47.880_258_980_3).abs() < 1e-6);
+        assert!(aux.gamma_rad.abs() < 1e-15);
+        // Idle thrust at h = 0 between M = 0.4 (60) and 0.6 (−1020 lbf).
+        let t = 60.0 + (aux.mach - 0.4) / 0.2 * (-1020.0 - 60.0);
+        assert!((aux.thrust_n - t * 4.448_221_615_260_5).abs() < 1e-9);
+    }
+}

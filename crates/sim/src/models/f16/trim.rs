@@ -290,7 +290,8 @@ fn solve3(mut j: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
     let scale = j.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     for col in 0..3 {
         let piv = (col..3).max_by(|&a, &b| j[a][col].abs().total_cmp(&j[b][col].abs()))?;
-        if !(j[piv][col].abs() > 1e-14 * scale) {
+        let pivot = j[piv][col].abs();
+        if pivot.is_nan() || pivot <= 1e-14 * scale {
             return None;
         }
         j.swap(col, piv);
@@ -336,7 +337,8 @@ fn newton_polish(model: &F16Longitudinal, c: &TrimCondition, mut z: [f64; 3]) ->
         let Some(s) = solve3(jac, r) else { break };
         let zn = [z[0] - s[0], z[1] - s[1], z[2] - s[2]];
         let rn = equations(model, c, zn);
-        if !(norm3(&rn) < norm3(&r)) {
+        let (new_norm, old_norm) = (norm3(&rn), norm3(&r));
+        if new_norm.is_nan() || new_norm >= old_norm {
             break;
         }
         z = zn;
@@ -458,5 +460,170 @@ fn no_trim(c: &TrimCondition, values: &[Result<Balance, Infeasible>]) -> F16Erro
             values.len(),
             values.len() - el - hi - lo,
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::f16::model::{ALT, POWER};
+
+    fn level(vt_ft_s: f64, alt_ft: f64, xcg: f64) -> TrimResult {
+        trim(&TrimCondition::from_imperial(vt_ft_s, alt_ft).with_xcg(xcg)).expect("trim exists")
+    }
+
+    /// |value − printed| ≤ half a unit in the printed value's last place (the printed numbers
+    /// are rounded; a correct model must round to them).
+    fn rounds_to(value: f64, printed: f64, last_place: f64) -> bool {
+        (value - printed).abs() <= 0.5 * last_place + 1e-12
+    }
+
+    #[test]
+    fn textbook_table_3_6_3_nominal_and_cg_variations() {
+        // Stevens & Lewis Table 3.6-3: V_t = 502 ft/s, h = 0, γ = 0.
+        // x_cg = 0.35: α = 0.03691 rad, δth = 0.1385, δe = −0.7588°.
+        let t = level(502.0, 0.0, 0.35);
+        assert!(rounds_to(t.alpha_rad, 0.03691, 1e-5), "{}", t.alpha_rad);
+        assert!(rounds_to(t.throttle, 0.1385, 1e-4), "{}", t.throttle);
+        assert!(rounds_to(t.elevator_deg, -0.7588, 1e-4), "{}", t.elevator_deg);
+        assert_eq!(t.theta_rad, t.alpha_rad);
+        assert!(t.residual <= TRIM_TOLERANCE, "{}", t.residual);
+        // x_cg = 0.30: α = 0.03936 rad, δth = 0.1485, δe = −1.931°.
+        let t = level(502.0, 0.0, 0.30);
+        assert!(rounds_to(t.alpha_rad, 0.03936, 1e-5), "{}", t.alpha_rad);
+        assert!(rounds_to(t.throttle, 0.1485, 1e-4), "{}", t.throttle);
+        assert!(rounds_to(t.elevator_deg, -1.931, 1e-3), "{}", t.elevator_deg);
+        // x_cg = 0.38: α = 0.03544 rad, δth = 0.1325, δe = −0.05590°.
+        let t = level(502.0, 0.0, 0.38);
+        assert!(rounds_to(t.alpha_rad, 0.03544, 1e-5), "{}", t.alpha_rad);
+        assert!(rounds_to(t.throttle, 0.1325, 1e-4), "{}", t.throttle);
+        assert!(rounds_to(t.elevator_deg, -0.05590, 1e-5), "{}", t.elevator_deg);
+    }
+
+    #[test]
+    fn textbook_table_3_6_2_speed_sweep() {
+        // Stevens & Lewis Table 3.6-2: sea level, x_cg = 0.35, straight and level.
+        // (V_t ft/s, throttle, α deg, δe deg) with the last printed places.
+        let rows: [(f64, f64, f64, f64, f64, f64); 15] = [
+            (140.0, 0.736, 40.3, -1.36, 0.1, 0.01),
+            (150.0, 0.619, 34.6, 0.173, 0.1, 0.001),
+            (170.0, 0.464, 27.2, 0.621, 0.1, 0.001),
+            (200.0, 0.287, 19.7, 0.723, 0.1, 0.001),
+            (260.0, 0.148, 11.6, -0.090, 0.1, 0.001),
+            (300.0, 0.122, 8.49, -0.591, 0.01, 0.001),
+            (350.0, 0.107, 5.87, -0.539, 0.01, 0.001),
+            (400.0, 0.108, 4.16, -0.591, 0.01, 0.001),
+            (440.0, 0.113, 3.19, -0.671, 0.01, 0.001),
+            (500.0, 0.137, 2.14, -0.756, 0.01, 0.001),
+            (540.0, 0.160, 1.63, -0.798, 0.01, 0.001),
+            (600.0, 0.200, 1.04, -0.846, 0.01, 0.001),
+            (640.0, 0.230, 0.742, -0.871, 0.001, 0.001),
+            (700.0, 0.282, 0.382, -0.900, 0.001, 0.001),
+            (800.0, 0.378, -0.045, -0.943, 0.001, 0.001),
+        ];
+        for (vt, th, a, de, a_place, de_place) in rows {
+            let t = level(vt, 0.0, 0.35);
+            let a_deg = t.alpha_rad.to_degrees();
+            assert!(rounds_to(t.throttle, th, 0.001), "{vt} ft/s: throttle {} vs {th}", t.throttle);
+            assert!(rounds_to(a_deg, a, a_place), "{vt} ft/s: α {a_deg} vs {a}");
+            assert!(rounds_to(t.elevator_deg, de, de_place), "{vt} ft/s: δe {} vs {de}", t.elevator_deg);
+            assert!(t.residual <= TRIM_TOLERANCE);
+        }
+    }
+
+    #[test]
+    fn the_130_ft_s_row_needs_alpha_beyond_the_data() {
+        // The textbook's first row (130 ft/s: α = 45.6°) lies beyond the last α breakpoint
+        // (45°), on the table's linear extrapolation; this trim only accepts α inside the data.
+        match trim(&TrimCondition::from_imperial(130.0, 0.0)) {
+            Err(F16Error::NoTrim { detail }) => assert!(detail.contains("130.0 ft/s"), "{detail}"),
+            other => panic!("expected NoTrim, got {other:?}"),
+        }
+        // Far below the stall speed: no trim either, and the message says why.
+        match trim(&TrimCondition::from_imperial(80.0, 0.0)) {
+            Err(F16Error::NoTrim { detail }) => assert!(detail.contains("α grid"), "{detail}"),
+            other => panic!("expected NoTrim, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn climbing_trim_needs_the_extra_thrust_w_sin_gamma() {
+        let base = TrimCondition::from_imperial(502.0, 0.0);
+        let level = trim(&base).unwrap();
+        let gamma = 3f64.to_radians();
+        let climb = trim(&base.with_gamma(gamma)).unwrap();
+        assert!((climb.theta_rad - climb.alpha_rad - gamma).abs() < 1e-15);
+        assert!(climb.residual <= TRIM_TOLERANCE);
+        let model = F16Longitudinal::default();
+        let d = model.rates(&climb.state, &climb.input);
+        assert!((d[ALT] - climb.condition.vt_m_s * gamma.sin()).abs() < 1e-9);
+        // Along the flight path T cos α − D = W sin γ (small α change): the thrust increment
+        // is W sin γ = 1072 lbf up to the change in drag with the lift coefficient (≲ 5 %).
+        let mach = air_data(502.0, 0.0).mach;
+        let thrust = |p: f64| super::super::engine::thrust_lbf(p, 0.0, mach);
+        let dt = thrust(climb.state[POWER]) - thrust(level.state[POWER]);
+        let w_sin = super::super::data::WEIGHT_LBF * gamma.sin();
+        assert!((dt - w_sin).abs() < 0.05 * w_sin, "ΔT = {dt}, W sin γ = {w_sin}");
+    }
+
+    #[test]
+    fn the_trim_is_an_equilibrium_of_the_simulated_model() {
+        // RK4 (dt = 0.01 s) from the 502 ft/s trim for 5 s: the state must not move. The
+        // x_cg = 0.35 airframe has an unstable real mode (+0.098 1/s), which amplifies the
+        // ≈1e-14 residual by ≤ e^0.5; 1e-10 leaves margin for rounding in 500 steps.
+        let t = level(502.0, 0.0, 0.35);
+        let m = F16Longitudinal::default();
+        let mut x = t.state;
+        let h = 0.01;
+        for _ in 0..500 {
+            let k1 = m.rates(&x, &t.input);
+            let add = |x: &[f64; NX], k: &[f64; NX], s: f64| std::array::from_fn::<f64, NX, _>(|i| x[i] + s * k[i]);
+            let k2 = m.rates(&add(&x, &k1, h / 2.0), &t.input);
+            let k3 = m.rates(&add(&x, &k2, h / 2.0), &t.input);
+            let k4 = m.rates(&add(&x, &k3, h), &t.input);
+            x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        }
+        for i in 0..NX {
+            assert!(
+                (x[i] - t.state[i]).abs() < 1e-10 * t.state[i].abs().max(1.0),
+                "state {i}: {} vs {}",
+                x[i],
+                t.state[i]
+            );
+        }
+    }
+
+    #[test]
+    fn invalid_and_out_of_envelope_requests() {
+        let e = TrimCondition::from_imperial(-1.0, 0.0).validate().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "invalid argument V_t: the true airspeed must be finite and positive, got -0.3048 m/s"
+        );
+        assert!(matches!(trim(&TrimCondition::from_imperial(502.0, 60_000.0)), Err(F16Error::OutOfEnvelope { .. })));
+        assert!(matches!(trim(&TrimCondition::from_imperial(502.0, -100.0)), Err(F16Error::OutOfEnvelope { .. })));
+        let e = trim(&TrimCondition::from_imperial(1200.0, 0.0)).unwrap_err();
+        assert!(matches!(e, F16Error::OutOfEnvelope { .. }) && e.to_string().contains("Mach 1.07"), "{e}");
+        assert!(matches!(
+            trim(&TrimCondition::from_imperial(502.0, 0.0).with_xcg(1.5)),
+            Err(F16Error::InvalidArgument { .. })
+        ));
+        assert!(matches!(
+            trim(&TrimCondition::from_imperial(502.0, 0.0).with_gamma(2.0)),
+            Err(F16Error::InvalidArgument { .. })
+        ));
+        assert!(matches!(trim(&TrimCondition::new(f64::NAN, 0.0)), Err(F16Error::InvalidArgument { .. })));
+        // The envelope edges themselves are accepted (50 000 ft, given in metres).
+        assert!(TrimCondition::new(250.0, 50_000.0 * M_PER_FT).validate().is_ok());
+    }
+
+    #[test]
+    fn small_linear_solver() {
+        let j = [[2.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 4.0]];
+        let s = solve3(j, [3.0, 5.0, 5.0]).unwrap();
+        for (v, e) in s.iter().zip([1.0, 1.0, 1.0]) {
+            assert!((v - e).abs() < 1e-14);
+        }
+        assert!(solve3([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]], [1.0, 2.0, 3.0]).is_none());
     }
 }
