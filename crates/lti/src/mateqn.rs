@@ -56,6 +56,16 @@ use faer::{Auto, Mat, MatRef, Par, c64};
 /// so it allows three orders of magnitude more.
 const RESIDUAL_FACTOR: f64 = 1e3;
 
+/// `x ≤ bound`, false for NaN (so that a NaN residual fails a check).
+fn le(x: f64, bound: f64) -> bool {
+    x <= bound
+}
+
+/// `x > bound`, false for NaN.
+fn gt(x: f64, bound: f64) -> bool {
+    x > bound
+}
+
 /// Complex generalized Schur form of `(A, I)`: `A = Q S Zᴴ`, `I = Q T Zᴴ`.
 struct ComplexQz {
     s: Mat<c64>,
@@ -90,7 +100,10 @@ fn qz_with_identity(a: MatRef<'_, f64>) -> Result<ComplexQz> {
     }
     let par = Par::Seq;
     let hparams = <GeneralizedHessenbergParams as Auto<c64>>::auto();
-    let sparams = <GeneralizedSchurParams as Auto<c64>>::auto();
+    // faer's blocked (multishift, aggressive early deflation) complex QZ was measured to be 5–25×
+    // slower than the small-bulge code for n = 75…120 (up to seconds); the unblocked sweep is used.
+    let mut sparams = <GeneralizedSchurParams as Auto<c64>>::auto();
+    sparams.blocking_threshold = usize::MAX;
     let req = StackReq::any_of(&[
         generalized_hessenberg_scratch::<c64>(n, hparams),
         hessenberg_to_qz_scratch::<c64>(n, par, sparams),
@@ -133,7 +146,7 @@ fn qz_with_identity(a: MatRef<'_, f64>) -> Result<ComplexQz> {
             }
         }
     }
-    if !(err <= RESIDUAL_FACTOR * (n as f64) * EPS) {
+    if !le(err, RESIDUAL_FACTOR * (n as f64) * EPS) {
         return Err(LtiError::NoConvergence {
             algorithm: "QZ iteration (complex generalized Schur form of (A, I))".into(),
             detail: format!("reconstruction error {err:.3e}"),
@@ -180,7 +193,7 @@ fn triangular_stein(s: MatRef<'_, c64>, t: MatRef<'_, c64>, c: MatRef<'_, c64>) 
             }
             let d = sjj * s[(i, i)] - tjj * t[(i, i)];
             let scale = s[(i, i)].norm() * s[(j, j)].norm() + t[(i, i)].norm() * t[(j, j)].norm();
-            if !(d.norm() > 10.0 * (n as f64) * EPS * scale) {
+            if !gt(d.norm(), 10.0 * (n as f64) * EPS * scale) {
                 let li = s[(i, i)] / t[(i, i)];
                 let lj = s[(j, j)] / t[(j, j)];
                 return Err(LtiError::Singular {
@@ -204,11 +217,14 @@ fn is_symmetric(m: MatRef<'_, f64>) -> bool {
     max_abs_diff(m, m.transpose()) <= 100.0 * EPS * scale.max(f64::MIN_POSITIVE)
 }
 
-/// Relative residual of `A X Aᵀ − X + Q`.
+/// Relative residual of `A X Aᵀ − X + Q`: `‖AXAᵀ − X + Q‖_F / (‖A‖_F²‖X‖_F + ‖X‖_F + ‖Q‖_F)`.
+///
+/// The normaliser is the size of the rounding errors a backward-stable method may commit in
+/// forming `A X Aᵀ` (not ‖AXAᵀ‖, which can be much smaller when A is far from normal).
 fn stein_residual(a: MatRef<'_, f64>, x: MatRef<'_, f64>, q: MatRef<'_, f64>) -> f64 {
     let axa = a * x * a.transpose();
     let r = &axa - x + q;
-    let scale = frobenius(axa.as_ref()) + frobenius(x) + frobenius(q);
+    let scale = frobenius(a).powi(2) * frobenius(x) + frobenius(x) + frobenius(q);
     if scale == 0.0 { 0.0 } else { frobenius(r.as_ref()) / scale }
 }
 
@@ -232,7 +248,8 @@ fn check_square(name: &str, m: MatRef<'_, f64>) -> Result<usize> {
 /// # Errors
 /// [`LtiError::DimensionMismatch`] unless A and Q are n×n, [`LtiError::NonFinite`],
 /// [`LtiError::Singular`] when `λᵢλⱼ ≈ 1` (no unique solution), [`LtiError::VerificationFailed`]
-/// if the relative residual `‖AXAᵀ − X + Q‖_F / (‖AXAᵀ‖_F + ‖X‖_F + ‖Q‖_F)` exceeds `10³·n·ε`.
+/// if the relative residual `‖AXAᵀ − X + Q‖_F / (‖A‖_F²‖X‖_F + ‖X‖_F + ‖Q‖_F)` exceeds
+/// `10³·n·ε`.
 ///
 /// # References
 /// R. H. Bartels, G. W. Stewart, Comm. ACM 15(9), 1972; J. D. Gardiner et al., ACM TOMS 18(2), 1992.
@@ -267,7 +284,7 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let res = stein_residual(a, x.as_ref(), q);
     let tol = RESIDUAL_FACTOR * (n as f64) * EPS;
     let imag_rel = frobenius(imag.as_ref()) / cfrobenius(xc.as_ref()).max(f64::MIN_POSITIVE);
-    if !(res <= tol) || !(imag_rel <= tol) {
+    if !le(res, tol) || !le(imag_rel, tol) {
         return Err(LtiError::VerificationFailed {
             what: "Stein equation A X Aᵀ − X + Q = 0".into(),
             detail: format!(
@@ -315,8 +332,8 @@ pub struct Dare {
     /// Eigenvalues of the closed loop `A − BK` (all inside the unit circle), sorted as
     /// [`crate::linalg::sort_complex`].
     pub poles: Vec<c64>,
-    /// Relative residual of the equation at X (Frobenius norm of the residual over the sum of
-    /// the norms of its terms).
+    /// Relative residual of the equation at X: ‖residual‖_F over
+    /// `‖A‖_F²‖X‖_F + ‖X‖_F + ‖(AᵀXB + S)K‖_F + ‖Q‖_F`.
     pub residual: f64,
     /// Number of doubling steps.
     pub iterations: usize,
@@ -342,7 +359,8 @@ fn riccati_terms(
     let axa = a.transpose() * x * a;
     let corr = bxa_s.transpose() * &k;
     let res = &axa - x - &corr + q;
-    let scale = frobenius(axa.as_ref()) + frobenius(x) + frobenius(corr.as_ref()) + frobenius(q);
+    // Normalised as in the Stein residual: ‖A‖_F²‖X‖_F bounds the rounding in forming AᵀXA.
+    let scale = frobenius(a).powi(2) * frobenius(x) + frobenius(x) + frobenius(corr.as_ref()) + frobenius(q);
     let rel = if scale == 0.0 { 0.0 } else { frobenius(res.as_ref()) / scale };
     Ok((k, rel))
 }
@@ -423,7 +441,7 @@ pub fn dare_cross(
     if m > 0 {
         let rmin = min_eig_sym(r)?;
         let rmax = max_eig_sym(r)?;
-        if !(rmin > (m as f64) * EPS * rmax.abs()) || !(rmin > 0.0) {
+        if !gt(rmin, (m as f64) * EPS * rmax.abs()) || !gt(rmin, 0.0) {
             return Err(LtiError::InvalidArgument {
                 name: "R".into(),
                 reason: format!(
@@ -499,13 +517,13 @@ pub fn dare_cross(
     let poles = eigenvalues(acl.as_ref())?;
     let rho = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let tol = RESIDUAL_FACTOR * (n as f64) * EPS;
-    if !(res <= tol) {
+    if !le(res, tol) {
         return Err(LtiError::VerificationFailed {
             what: "discrete algebraic Riccati equation".into(),
             detail: format!("relative residual {res:.3e} exceeds {tol:.3e}"),
         });
     }
-    if !(rho < 1.0) {
+    if !gt(1.0, rho) {
         return Err(LtiError::VerificationFailed {
             what: "discrete algebraic Riccati equation".into(),
             detail: format!(
@@ -592,7 +610,7 @@ pub fn dare_cheap(g: MatRef<'_, f64>, h: MatRef<'_, f64>, q: MatRef<'_, f64>) ->
     }
     let qmin = min_eig_sym(q)?;
     let qmax = max_eig_sym(q)?;
-    if !(qmin > (n as f64) * EPS * qmax.abs()) || !(qmin > 0.0) {
+    if !gt(qmin, (n as f64) * EPS * qmax.abs()) || !gt(qmin, 0.0) {
         return Err(LtiError::InvalidArgument {
             name: "Q".into(),
             reason: format!("must be positive definite (λ_min(Q) = {qmin:.3e}) for (4.2.7) with R = 0"),
@@ -627,17 +645,18 @@ pub fn dare_cheap(g: MatRef<'_, f64>, h: MatRef<'_, f64>, q: MatRef<'_, f64>) ->
     let gpg = g.transpose() * &p * g;
     let corr = hpg.transpose() * &k;
     let res_m = &p - q - &gpg + &corr;
-    let scale = frobenius(p.as_ref()) + frobenius(q) + frobenius(gpg.as_ref()) + frobenius(corr.as_ref());
+    let scale =
+        frobenius(p.as_ref()) + frobenius(q) + frobenius(g).powi(2) * frobenius(p.as_ref()) + frobenius(corr.as_ref());
     let residual = frobenius(res_m.as_ref()) / scale;
     let tol = RESIDUAL_FACTOR * (n as f64) * EPS;
-    if !(residual <= tol) {
+    if !le(residual, tol) {
         return Err(LtiError::VerificationFailed {
             what: "cheap-control Riccati equation (4.2.7)".into(),
             detail: format!("relative residual {residual:.3e} exceeds {tol:.3e}"),
         });
     }
     let rho = poles.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    if !(rho < 1.0) {
+    if !gt(1.0, rho) {
         return Err(LtiError::VerificationFailed {
             what: "cheap-control Riccati equation (4.2.7)".into(),
             detail: format!("G − H(HᵀPH)⁻¹HᵀPG has spectral radius {rho:.6} ≥ 1"),
