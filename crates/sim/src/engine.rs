@@ -327,7 +327,7 @@ impl Simulation {
         self.x.copy_from_slice(&self.x0);
         self.law.reset();
         self.ref_state.reset();
-        self.dist_state = DisturbanceState::new(&self.opts.disturbance);
+        self.dist_state.reset(&self.opts.disturbance);
         if let Some(n) = &self.opts.noise {
             self.noise_state = Some(NoiseState::new(n));
         }

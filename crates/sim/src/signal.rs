@@ -427,6 +427,15 @@ impl DisturbanceState {
         }
     }
 
+    /// Re-seeds every random term (allocation-free).
+    pub(crate) fn reset(&mut self, d: &Disturbance) {
+        for (term, rng) in d.terms.iter().zip(self.rngs.iter_mut()) {
+            if let DisturbanceTerm::Random { seed, .. } = term {
+                *rng = Some(ChaCha8Rng::seed_from_u64(*seed));
+            }
+        }
+    }
+
     /// ξ(k) at `t = kτ`.
     pub(crate) fn eval(&mut self, d: &Disturbance, t: f64, ts: f64, out: &mut [f64]) {
         out.fill(0.0);
