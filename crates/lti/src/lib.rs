@@ -23,6 +23,7 @@ pub mod expm;
 pub mod linalg;
 pub mod mateqn;
 pub mod statespace;
+pub mod zeros;
 
 pub use controller::{Controller, ControllerJson};
 pub use error::{LtiError, Result};
