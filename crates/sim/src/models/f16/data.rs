@@ -115,6 +115,6 @@ pub(crate) const G_FT_S2: f64 = 32.17;
 /// reproduced only with W = 20 490.4459 lbf (mass 636.94 slug), the value also used by the
 /// AeroBenchVV F-16 benchmark (Heidlauf et al., 2018). With 20 500 lbf the 502 ft/s trim is
 /// α = 0.03694 rad instead of the printed 0.03691 rad; with 25 000 lbf it is 0.05058 rad.
-pub(crate) const WEIGHT_LBF: f64 = 20_490.4459;
+pub(crate) const WEIGHT_LBF: f64 = 20_490.445_9;
 /// Mass m = W/g (slug).
 pub(crate) const MASS_SLUG: f64 = WEIGHT_LBF / G_FT_S2;

@@ -76,7 +76,7 @@ pub fn thrust_lbf(power: f64, alt_ft: f64, mach: f64) -> f64 {
 /// `None` if the thrust is below idle or above maximum (or the tables are not monotone there).
 pub fn power_for_thrust(thrust: f64, alt_ft: f64, mach: f64) -> Option<f64> {
     let (idle, mil, max) = thrust_levels_lbf(alt_ft, mach);
-    if !(idle < mil && mil < max) || !thrust.is_finite() {
+    if !(idle < mil && mil < max && thrust.is_finite()) {
         return None;
     }
     if (idle..=mil).contains(&thrust) {

@@ -191,3 +191,158 @@ pub fn pitch_model_from(j: &Jacobians) -> Result<StateSpace, odsmc_lti::LtiError
         vec!["theta [rad]".into()],
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::f16::M_PER_FT;
+    use crate::models::f16::model::{ALT, ELEVATOR_CMD, POWER, THROTTLE, VT};
+    use crate::models::f16::trim::{TrimCondition, trim};
+    use odsmc_lti::linalg::eigenvalues;
+
+    fn nominal() -> (F16Longitudinal, TrimResult) {
+        let t = trim(&TrimCondition::from_imperial(502.0, 0.0)).unwrap();
+        (F16Longitudinal::default(), t)
+    }
+
+    /// Column-wise relative agreement: max_i |X[i,j] − Y[i,j]| ≤ tol · max_i |X[i,j]| + abs.
+    fn columns_agree(x: &Mat<f64>, y: &Mat<f64>, tol: f64, abs: f64) -> Result<(), String> {
+        for j in 0..x.ncols() {
+            let scale = (0..x.nrows()).map(|i| x[(i, j)].abs()).fold(0.0, f64::max);
+            for i in 0..x.nrows() {
+                let d = (x[(i, j)] - y[(i, j)]).abs();
+                if d > tol * scale + abs {
+                    return Err(format!("[{i}][{j}]: {} vs {} (column scale {scale})", x[(i, j)], y[(i, j)]));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn jacobians_do_not_depend_on_the_step() {
+        // Central differences with 10× larger and 10× smaller steps: truncation error scales
+        // with h² (relative (h/scale)² ≈ 1e-8 at 10× steps) and rounding with ε/h (≈ 1e-9 at
+        // 0.1× steps), so 1e-6 of each column's scale bounds both with margin.
+        let (m, t) = nominal();
+        let base = jacobians(&m, &t.state, &t.input, &JacobianSteps::default()).unwrap();
+        for factor in [10.0, 0.1] {
+            let other = jacobians(&m, &t.state, &t.input, &JacobianSteps::default().scaled(factor)).unwrap();
+            columns_agree(&base.a, &other.a, 1e-6, 1e-12).unwrap_or_else(|e| panic!("A, steps ×{factor}: {e}"));
+            columns_agree(&base.b, &other.b, 1e-6, 1e-12).unwrap_or_else(|e| panic!("B, steps ×{factor}: {e}"));
+        }
+    }
+
+    #[test]
+    fn entries_known_in_closed_form() {
+        let (m, t) = nominal();
+        let j = jacobians(&m, &t.state, &t.input, &JacobianSteps::default()).unwrap();
+        let (a, b) = (&j.a, &j.b);
+        let (v, al, th) = (t.state[VT], t.state[ALPHA], t.state[THETA]);
+        // θ̇ = q: exactly 0 off the q column (identical evaluations), 1 up to the rounding of
+        // (h − (−h))/(2h) in the q column.
+        for c in 0..NX {
+            if c == Q {
+                assert!((a[(THETA, c)] - 1.0).abs() < 1e-9);
+            } else {
+                assert_eq!(a[(THETA, c)], 0.0);
+            }
+        }
+        // ḣ = V sin(θ − α): ∂/∂V = sin(θ−α) = 0 here, ∂/∂θ = −∂/∂α = V cos(θ−α) = V. Central
+        // differences of sin are exact to (h²/6)·V ≈ 1e-10.
+        assert!((a[(ALT, THETA)] - v * (th - al).cos()).abs() < 1e-9 * v);
+        assert!((a[(ALT, ALPHA)] + v * (th - al).cos()).abs() < 1e-9 * v);
+        assert!(a[(ALT, VT)].abs() < 1e-12);
+        // Actuator: δ̇e = 20.2 (δe,c − δe); engine (dry, |ΔP| < 25 %): Ṗ = 64.94 δth − P.
+        assert!((a[(ELEVATOR, ELEVATOR)] + 20.2).abs() < 1e-8);
+        assert!((b[(ELEVATOR, ELEVATOR_CMD)] - 20.2).abs() < 1e-8);
+        assert!((a[(POWER, POWER)] + 1.0).abs() < 1e-8);
+        assert!((b[(POWER, THROTTLE)] - 64.94).abs() < 1e-6);
+        // The throttle acts only through the power state; the command only through the actuator.
+        for r in [VT, ALPHA, THETA, Q, ALT] {
+            assert_eq!(b[(r, THROTTLE)], 0.0);
+            assert_eq!(b[(r, ELEVATOR_CMD)], 0.0);
+        }
+        // ∂V̇/∂P = cos α · (dT/dP)/m, dT/dP = (T_mil − T_idle)/50 at sea level and
+        // M = 502/1116.72, with the table entries idle 60/−1020 and mil 12610/12640 lbf at
+        // M = 0.4/0.6; in SI × 0.3048 m/ft.
+        let mach = 502.0 / (1.4f64 * 1716.3 * 519.0).sqrt();
+        let s = (mach - 0.4) / 0.2;
+        let (idle, mil) = (60.0 + s * (-1020.0 - 60.0), 12610.0 + s * 30.0);
+        let expected = al.cos() * (mil - idle) / 50.0 / (20_490.445_9 / 32.17) * M_PER_FT;
+        assert!((a[(VT, POWER)] - expected).abs() < 1e-9 * expected, "{} vs {expected}", a[(VT, POWER)]);
+        // Outputs are states: C selects (1 up to the rounding of the difference quotient), D = 0.
+        for (row, col) in [(0, THETA), (1, ALPHA), (2, Q), (3, VT), (4, ALT), (5, ELEVATOR)] {
+            for c in 0..NX {
+                let expected = if c == col { 1.0 } else { 0.0 };
+                assert!((j.c[(row, c)] - expected).abs() < 1e-9, "C[{row}][{c}] = {}", j.c[(row, c)]);
+            }
+        }
+        assert!((0..NY).all(|r| (0..NU).all(|c| j.d[(r, c)] == 0.0)));
+    }
+
+    #[test]
+    fn short_period_matches_the_textbook_linear_model() {
+        // Stevens & Lewis print the F-16 short-period model at the nominal trim (502 ft/s, sea
+        // level, x_cg = 0.35), states (α [rad], q [rad/s]), input δe in degrees:
+        //   A = [−1.01887  0.90506; 0.82225  −1.07741],  B = [−0.00215; −0.17555].
+        // Ours agree to ≤ 2e-4 relative; the largest differences share one factor 1.0002 in
+        // the q̇ row (q̄ S c̄ / I_yy), i.e. rounding in the textbook's constants or its own
+        // finite differences. 5e-4 is 2.5× the observed difference.
+        let (m, t) = nominal();
+        let p = pitch_model(&m, &t).unwrap();
+        let (a, b) = (p.a(), p.b());
+        let printed_a: [[f64; 2]; 2] = [[-1.01887, 0.90506], [0.82225, -1.07741]];
+        let printed_b: [f64; 2] = [-0.00215, -0.17555];
+        for i in 0..2 {
+            for k in 0..2 {
+                let (v, e) = (a[(i, k)], printed_a[i][k]);
+                assert!((v - e).abs() <= 5e-4 * e.abs(), "A[{i}][{k}] = {v} vs printed {e}");
+            }
+            // B per degree of elevator; printed to 3 significant digits for the α row.
+            let v = b[(i, 0)] * std::f64::consts::PI / 180.0;
+            let e = printed_b[i];
+            let tol = if i == 0 { 0.5e-5 } else { 5e-4 * e.abs() };
+            assert!((v - e).abs() <= tol, "B[{i}] = {v}/deg vs printed {e}");
+        }
+        // Short-period eigenvalues of the printed 2×2 A: −0.18498 and −1.91130 (real, since the
+        // aft c.g. makes M_α > 0); ours within 1e-3.
+        let sp = eigenvalues(a.submatrix(0, 0, 2, 2)).unwrap();
+        let mut re: Vec<f64> = sp.iter().map(|z| z.re).collect();
+        re.sort_by(f64::total_cmp);
+        assert!(sp.iter().all(|z| z.im == 0.0));
+        assert!((re[0] + 1.91130).abs() < 1e-3 && (re[1] + 0.18498).abs() < 1e-3, "{re:?}");
+    }
+
+    #[test]
+    fn pitch_model_structure() {
+        let (m, t) = nominal();
+        let p = pitch_model(&m, &t).unwrap();
+        assert_eq!((p.nstates(), p.ninputs(), p.noutputs()), (3, 1, 1));
+        assert_eq!(p.state_names, ["alpha [rad]", "q [rad/s]", "theta [rad]"]);
+        // θ̇ = q, θ does not feed back (flat earth, V frozen), the elevator moves q (nose down).
+        assert_eq!([p.a()[(2, 0)], p.a()[(2, 1)], p.a()[(2, 2)]], [0.0, 1.0, 0.0]);
+        assert_eq!(p.b()[(2, 0)], 0.0);
+        assert!(p.b()[(1, 0)] < 0.0);
+        assert_eq!([p.c()[(0, 0)], p.c()[(0, 1)], p.c()[(0, 2)]], [0.0, 0.0, 1.0]);
+        // The full model carries the names and sizes of the nonlinear one.
+        let full = linearize(&m, &t).unwrap();
+        assert_eq!((full.nstates(), full.ninputs(), full.noutputs()), (NX, NU, NY));
+        assert_eq!(full.state_names[0], "V_t [m/s]");
+        // A model with another x_cg is refused.
+        assert!(matches!(pitch_model(&F16Longitudinal::new(0.3).unwrap(), &t), Err(F16Error::InvalidArgument { .. })));
+    }
+
+    #[test]
+    fn bad_points_and_steps_are_errors() {
+        let m = F16Longitudinal::default();
+        let x = [150.0, 0.05, 0.05, 0.0, 0.0, 10.0, 0.0];
+        let mut bad = JacobianSteps::default();
+        bad.state[2] = 0.0;
+        assert!(jacobians(&m, &x, &[0.0, 0.2], &bad).is_err());
+        assert!(jacobians(&m, &[f64::NAN; NX], &[0.0, 0.2], &JacobianSteps::default()).is_err());
+        let mut x0 = x;
+        x0[VT] = 0.0;
+        assert!(jacobians(&m, &x0, &[0.0, 0.2], &JacobianSteps::default()).is_err());
+    }
+}

@@ -4,9 +4,9 @@
 //! data are not public. **This module stands in for the HIRM** with the public nonlinear F-16
 //! model of B. L. Stevens and F. L. Lewis, *Aircraft Control and Simulation*, 2nd ed., Wiley,
 //! 2003 (§2.4, §3.6, Appendix A), whose aerodynamic data are the low-α subset of NASA TP-1538
-//! (L. T. Nguyen et al., 1979). The published numbers are used as facts (see [`data`](self)
-//! for the tables, their sources and the three transcription errors resolved); the code is
-//! written from the equations.
+//! (L. T. Nguyen et al., 1979). The published numbers are used as facts (the source file
+//! `data.rs` lists the tables, their sources, the weight that reproduces the printed trims and
+//! the three transcription errors resolved); the code is written from the equations.
 //!
 //! | piece | where | textbook routine |
 //! |---|---|---|

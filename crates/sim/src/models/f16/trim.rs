@@ -296,10 +296,11 @@ fn solve3(mut j: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
         }
         j.swap(col, piv);
         r.swap(col, piv);
+        let pivot_row = j[col];
         for row in col + 1..3 {
-            let f = j[row][col] / j[col][col];
-            for k in col..3 {
-                j[row][k] -= f * j[col][k];
+            let f = j[row][col] / pivot_row[col];
+            for (v, p) in j[row].iter_mut().zip(pivot_row.iter()).skip(col) {
+                *v -= f * p;
             }
             r[row] -= f * r[col];
         }
@@ -583,13 +584,8 @@ mod tests {
             let k4 = m.rates(&add(&x, &k3, h), &t.input);
             x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
         }
-        for i in 0..NX {
-            assert!(
-                (x[i] - t.state[i]).abs() < 1e-10 * t.state[i].abs().max(1.0),
-                "state {i}: {} vs {}",
-                x[i],
-                t.state[i]
-            );
+        for (i, (v, v0)) in x.iter().zip(t.state.iter()).enumerate() {
+            assert!((v - v0).abs() < 1e-10 * v0.abs().max(1.0), "state {i}: {v} vs {v0}");
         }
     }
 
