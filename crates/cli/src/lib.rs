@@ -6,4 +6,6 @@
 
 pub mod commands;
 pub mod exit;
+pub mod report;
+pub mod export;
 pub mod spec;

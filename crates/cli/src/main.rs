@@ -20,11 +20,22 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Analyse a plant: poles, zeros, assumptions A1/A2, controllability, fictitious zeros.
+    Analyze(odsmc_cli::commands::analyze::Args),
+    /// Export a design as a self-contained C99 module or a Rust module on odsmc-runtime.
+    Export(odsmc_cli::commands::export::Args),
+    /// Trim the nonlinear F-16 (HIRM stand-in) for straight flight at a speed and altitude.
+    Trim(odsmc_cli::commands::trim::Args),
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result: anyhow::Result<ExitCode> = match cli.command {};
+    let result: anyhow::Result<ExitCode> = match cli.command {
+        Command::Analyze(a) => odsmc_cli::commands::analyze::run(a),
+        Command::Export(a) => odsmc_cli::commands::export::run(a),
+        Command::Trim(a) => odsmc_cli::commands::trim::run(a),
+    };
     match result {
         Ok(code) => code,
         Err(e) => {

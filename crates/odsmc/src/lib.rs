@@ -4,6 +4,7 @@
 
 pub mod canonical;
 pub mod error;
+pub mod existence;
 pub mod surface;
 
 pub use error::{DesignError, Result};

@@ -1,2 +1,6 @@
 //! One module per `odsmc` subcommand. Each has a clap `Args` struct and
 //! `pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode>`.
+
+pub mod analyze;
+pub mod export;
+pub mod trim;
