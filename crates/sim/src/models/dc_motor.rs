@@ -246,16 +246,22 @@ impl ContinuousModel for DcMotor {
 }
 
 /// `x_id = T x_phys`: the change of coordinates that maps the ZOH discretisation `(G_d, H_d)`
-/// of a continuous realisation to the identified coordinates, from the observability matrices
-/// of θ: `T = O_id⁻¹ O_phys` with `O = [C; CG; CG²]`.
+/// of a continuous realisation in `(θ, ω, i)` to the identified coordinates, by least squares on
+/// the observability matrices of the two physical outputs θ and i (first and last state):
+/// `T = (O_idᵀ O_id)⁻¹ O_idᵀ O_phys` with `O = [C₂; C₂G]`, `C₂ = [1 0 0; 0 0 1]`.
 ///
 /// # Errors
-/// Singular observability matrix.
+/// Rank-deficient observability matrix.
 pub fn coordinates_to_identified(gd: &StateSpace) -> odsmc_lti::Result<Mat<f64>> {
     let id = identified();
-    let obs = |s: &StateSpace| odsmc_lti::analysis::obsv(s.a(), s.c());
-    let oi = odsmc_lti::linalg::inverse("O_id", obs(&id).as_ref(), "the identified model is observable from θ")?;
-    Ok(&oi * obs(gd))
+    let c2 = mat(&[&[1.0, 0.0, 0.0], &[0.0, 0.0, 1.0]]);
+    let obs = |g: faer::MatRef<'_, f64>| {
+        let cg = &c2 * g;
+        odsmc_lti::linalg::vstack(&[c2.as_ref(), cg.as_ref()])
+    };
+    let (oi, op) = (obs(id.a()), obs(gd.a()));
+    let normal = oi.transpose() * &oi;
+    odsmc_lti::linalg::solve("O_idᵀO_id", normal.as_ref(), (oi.transpose() * &op).as_ref(), "θ and i observe the model")
 }
 
 #[cfg(test)]
