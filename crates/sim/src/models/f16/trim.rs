@@ -14,7 +14,7 @@
 //!    the throttle (`tgear⁻¹`). What is left is the scalar function `α ↦ α̇(α)`, scanned on a
 //!    0.25° grid over the data range −10° ≤ α ≤ 45°; every sign change is bisected to 1e-14 rad.
 //! 2. **Newton polish** on the full three-equation system with a central-difference Jacobian
-//!    (steps 1e-7 in α [rad], δe [rad], δth), at most 10 steps.
+//!    (steps 1e-7 in α (rad), δe (rad) and δth), at most 10 steps.
 //! 3. **Residual check**: the result is accepted only if
 //!    `‖(V̇, α̇, θ̇, q̇, Ṗ, δ̇e)‖₂ ≤ 1e-9` (SI units: m/s², rad/s, rad/s, rad/s², %/s, rad/s) and
 //!    α, δe, δth are inside the data and control ranges.
