@@ -10,6 +10,7 @@ pub mod metrics;
 pub mod model;
 pub mod models;
 pub mod plant;
+pub mod plot;
 pub mod scenario;
 pub mod signal;
 pub mod trajectory;
