@@ -71,6 +71,20 @@ pub enum DesignError {
         /// Extra advice (e.g. the stabilising intervals).
         hint: String,
     },
+    /// The automatic search found no stabilising gain (not a proof of non-existence).
+    #[error(
+        "no K with spectral radius ρ(Ḡ11 − Ḡ12 K L̄1) < {target} was found ({evaluations} evaluations, {detail}); the best found has ρ = {best:.6}. This is not a proof that none exists (static output-feedback stabilisability is an open problem, Remark 3.3.9): try more starts, give K, or use method = \"dynamic\", which always exists under A1 and A2 (Ch. 4)"
+    )]
+    NoStabilisingGain {
+        /// Best spectral radius found.
+        best: f64,
+        /// Required radius.
+        target: f64,
+        /// Objective evaluations used.
+        evaluations: usize,
+        /// Search details.
+        detail: String,
+    },
     /// A design parameter in the request is malformed or inconsistent.
     #[error("invalid design parameter `{key}`: {reason}")]
     InvalidParameter {

@@ -34,6 +34,8 @@ pub enum SurfaceChoice {
     SlidingPoles(Vec<c64>),
     /// Scalar K only: the gain of smallest spectral radius in the best stabilising interval.
     Default,
+    /// `K = "auto"`: a numerical search for a stabilising K ([`crate::auto`]).
+    Auto(crate::auto::AutoOptions),
 }
 
 /// Real polynomial with coefficients in increasing powers: `c[0] + c[1] z + …`.

@@ -1,0 +1,367 @@
+//! The top-level design pipeline: a plant and a [`DesignRequest`] in, a verified [`Design`] out.
+//!
+//! Every method produces the same [`Controller`] (x_c holds integrator and compensator states),
+//! the closed-loop poles of plant + controller (recomputed from the controller and checked against
+//! the thesis's pole formula), the sliding-surface data in the reported canonical coordinates and,
+//! unless disabled, the verified robustness bound μ, ρ₁ = 1/√μ.
+
+use crate::canonical::CanonicalForm;
+use crate::dynamic::{DynamicDesign, GainChoice, design_dynamic};
+use crate::error::{DesignError, Result};
+use crate::integral::design_integral;
+use crate::robustness::{self, Normalisation, Robustness};
+use crate::static_odsmc::{Coordinates, SurfaceDesign, check_spectrum, design_surface};
+use crate::surface::SurfaceChoice;
+use crate::tracking::{SurfaceGains, TrackingDesign, design_tracking};
+use odsmc_lti::linalg::eigenvalues;
+use odsmc_lti::{Controller, Mat, StateSpace, c64};
+
+/// The ODSMC methods of the thesis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Static output feedback ODSMC, regulation (Chapter 3).
+    Static,
+    /// Static ODSMC with integral-action tracking (Chapter 5).
+    StaticIntegral,
+    /// Dynamic (compensator) ODSMC, regulation (Chapter 4).
+    Dynamic,
+    /// Dynamic ODSMC with integral-action tracking (Chapter 6).
+    DynamicIntegral,
+}
+
+impl Method {
+    /// The spec-file name of the method.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Static => "static",
+            Method::StaticIntegral => "static-integral",
+            Method::Dynamic => "dynamic",
+            Method::DynamicIntegral => "dynamic-integral",
+        }
+    }
+    /// Parses a spec-file name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "static" => Method::Static,
+            "static-integral" => Method::StaticIntegral,
+            "dynamic" => Method::Dynamic,
+            "dynamic-integral" => Method::DynamicIntegral,
+            _ => return None,
+        })
+    }
+}
+
+/// What to design. Build with [`DesignRequest::new`] and set the fields that apply to the method.
+#[derive(Debug, Clone)]
+pub struct DesignRequest {
+    /// The method.
+    pub method: Method,
+    /// Static methods: the sliding surface (K, F, sliding poles or the scalar default).
+    pub surface: SurfaceChoice,
+    /// Canonical coordinates computed (default) or the plant's own.
+    pub coordinates: Coordinates,
+    /// Integral methods: indices of the tracked outputs (default all; their number must be m).
+    pub tracked_outputs: Option<Vec<usize>>,
+    /// Robustness LMI: compute it (default) and in which coordinates Q ⪰ I is imposed (errata 4).
+    pub robustness: Option<Normalisation>,
+    /// Optional bound on ‖ξ‖ for the ultimate-boundedness layer max‖S H ξ‖ (§5.4).
+    pub xi_bound: Option<f64>,
+    /// Dynamic (Ch. 4): Fc as a matrix or as the poles of G11 − G12 Fc.
+    pub fc: Option<GainChoice>,
+    /// Dynamic (Ch. 4): Γ as a matrix or as the poles of G11 − Γ C1.
+    pub gamma: Option<GainChoice>,
+    /// Dynamic tracking (Ch. 6): Ω as a matrix or as the poles of G11 − Ω T G21.
+    pub omega: Option<GainChoice>,
+    /// Dynamic tracking (Ch. 6): [K1 Kr] as matrices or as the poles of G̃m.
+    pub surface_gains: Option<SurfaceGains>,
+    /// Dynamic tracking (Ch. 6): S_r (m×m, default 0).
+    pub sr: Option<Mat<f64>>,
+}
+
+impl DesignRequest {
+    /// A request with defaults: computed coordinates, all outputs tracked, robustness with
+    /// `Normalisation::Original`.
+    pub fn new(method: Method, surface: SurfaceChoice) -> Self {
+        Self {
+            method,
+            surface,
+            coordinates: Coordinates::Computed,
+            tracked_outputs: None,
+            robustness: Some(Normalisation::Original),
+            xi_bound: None,
+            fc: None,
+            gamma: None,
+            omega: None,
+            surface_gains: None,
+            sr: None,
+        }
+    }
+}
+
+/// The system the static synthesis ran on: the plant itself (Ch. 3) or the augmented system
+/// (Ch. 5), in original coordinates.
+#[derive(Debug, Clone)]
+pub struct DesignSystem {
+    /// G of the design system.
+    pub g: Mat<f64>,
+    /// H of the design system.
+    pub h: Mat<f64>,
+    /// C of the design system (its output y is what the law multiplies).
+    pub c: Mat<f64>,
+    /// H_r (reference input of the augmented system), zero columns without tracking.
+    pub h_r: Mat<f64>,
+    /// Names of the design-system states, e.g. `x_r1, x1, …`.
+    pub state_names: Vec<String>,
+    /// Names of the entries of the design-system output y.
+    pub output_names: Vec<String>,
+}
+
+/// Data of the integral-action part of a design (Ch. 5).
+#[derive(Debug, Clone)]
+pub struct TrackingData {
+    /// Feed-forward F_r of (5.3.28) (u = … + F_r r).
+    pub f_r: Mat<f64>,
+    /// Indices of the controller states that are integrators (x_r).
+    pub integrator_states: Vec<usize>,
+    /// |F C G⁻¹ x_s| for unit references (x_s ∈ S check).
+    pub steady_state_surface_residual: f64,
+    /// |y_p,s − r_s| for unit references.
+    pub tracking_residual: f64,
+}
+
+/// Method-specific data of a design.
+#[derive(Debug, Clone)]
+pub enum Details {
+    /// Static ODSMC (Ch. 3) or static with integral action (Ch. 5): the surface design on the
+    /// design system.
+    Static(Box<SurfaceDesign>),
+    /// Dynamic ODSMC (Ch. 4).
+    Dynamic(Box<DynamicDesign>),
+    /// Dynamic tracking ODSMC (Ch. 6).
+    Tracking(Box<TrackingDesign>),
+}
+
+/// A complete, verified design.
+#[derive(Debug, Clone)]
+pub struct Design {
+    /// The method used.
+    pub method: Method,
+    /// The controller (the one representation shared by every method).
+    pub controller: Controller,
+    /// All eigenvalues of plant + controller (checked against the thesis's formula).
+    pub closed_loop_poles: Vec<c64>,
+    /// Eigenvalues of the ideal sliding motion (G̃11 of (3.3.11), (4.3.21), (6.3.31)).
+    pub sliding_poles: Vec<c64>,
+    /// The canonical form reported to the user: of the design system for static methods, of the
+    /// plant for dynamic ones.
+    pub canonical: CanonicalForm,
+    /// K (static methods) in the coordinates of [`Design::canonical`].
+    pub k: Option<Mat<f64>>,
+    /// Stabilising intervals of a scalar K.
+    pub k_intervals: Option<Vec<(f64, f64)>>,
+    /// The surface matrix F with the scaling F2 (F̃) from the robustness LMI (F2 = I without it).
+    pub f: Mat<f64>,
+    /// The design system of the static synthesis (plant or augmented plant); for dynamic methods
+    /// the plant.
+    pub system: DesignSystem,
+    /// Method-specific data.
+    pub details: Details,
+    /// The robustness analysis, if requested.
+    pub robustness: Option<Robustness>,
+    /// Tracking data for integral methods.
+    pub tracking: Option<TrackingData>,
+    /// Ultimate-boundedness layer max‖S H ξ‖ for the requested bound on ‖ξ‖ (§5.4).
+    pub boundary_layer: Option<f64>,
+    /// Invariant zeros of the fictitious triple (unobservable modes of (Ḡ11, L̄1)), static methods.
+    pub fictitious_zeros: Option<Vec<c64>>,
+    /// Non-fatal observations.
+    pub warnings: Vec<String>,
+}
+
+fn names(prefix: &str, given: &[String], n: usize) -> Vec<String> {
+    if given.len() == n { given.to_vec() } else { (1..=n).map(|i| format!("{prefix}{i}")).collect() }
+}
+
+fn plant_system(plant: &StateSpace) -> DesignSystem {
+    let (n, p) = (plant.nstates(), plant.noutputs());
+    DesignSystem {
+        g: plant.a().to_owned(),
+        h: plant.b().to_owned(),
+        c: plant.c().to_owned(),
+        h_r: Mat::zeros(n, 0),
+        state_names: names("x", &plant.state_names, n),
+        output_names: names("y", &plant.output_names, p),
+    }
+}
+
+fn missing(key: &str, what: &str) -> DesignError {
+    DesignError::InvalidParameter { key: key.into(), reason: format!("missing: {what}") }
+}
+
+/// Designs a controller for a discrete plant.
+///
+/// # Errors
+/// The assumption, existence, parameter and verification errors of the method
+/// ([`DesignError`]); robustness failures are errors too (set `robustness = None` to skip the LMI).
+pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
+    let ts = plant.ts().ok_or_else(|| DesignError::Dimensions {
+        reason: "the design needs a discrete-time plant (use c2d first)".into(),
+    })?;
+    let _ = ts;
+    if plant.d().nrows() > 0 && odsmc_lti::linalg::max_abs(plant.d()) != 0.0 {
+        return Err(DesignError::Dimensions {
+            reason: "the thesis's plants are strictly proper: D must be zero (§3.2)".into(),
+        });
+    }
+    let (n, m, p) = (plant.nstates(), plant.ninputs(), plant.noutputs());
+    let mut warnings = Vec::new();
+    let design = match req.method {
+        Method::Static | Method::StaticIntegral => {
+            let (surface, system, controller, tracking) = if req.method == Method::Static {
+                let s = design_surface(plant.a(), plant.b(), plant.c(), &req.surface, req.coordinates)?;
+                let controller = Controller::static_gain(plant.ts().unwrap_or(1.0), s.gain.clone())?;
+                (s, plant_system(plant), controller, None)
+            } else {
+                let d = design_integral(plant, req.tracked_outputs.as_deref(), &req.surface, req.coordinates)?;
+                let mut sn: Vec<String> = (1..=m).map(|i| format!("x_r{i}")).collect();
+                sn.extend(names("x", &plant.state_names, n));
+                let mut on: Vec<String> = (1..=m).map(|i| format!("x_r{i}")).collect();
+                on.extend(names("y", &plant.output_names, p));
+                let system = DesignSystem {
+                    g: d.aug.g.clone(),
+                    h: d.aug.h.clone(),
+                    c: d.aug.c.clone(),
+                    h_r: d.aug.h_r.clone(),
+                    state_names: sn,
+                    output_names: on,
+                };
+                let tracking = TrackingData {
+                    f_r: d.f_r.clone(),
+                    integrator_states: (0..m).collect(),
+                    steady_state_surface_residual: d.steady_state_surface_residual,
+                    tracking_residual: d.tracking_residual,
+                };
+                (d.surface, system, d.controller, Some(tracking))
+            };
+            warnings.extend(surface.warnings.iter().cloned());
+            let (acl, _) = controller.closed_loop(plant)?;
+            let closed_loop_poles =
+                check_spectrum("closed-loop poles of plant + controller", acl.as_ref(), &surface.closed_loop_poles)?;
+            let robustness = match req.robustness {
+                Some(norm) => Some(robustness::static_bound(&surface, &system, norm)?),
+                None => None,
+            };
+            let f = match &robustness {
+                Some(r) => &r.f2 * &surface.k_i_t,
+                None => surface.k_i_t.clone(),
+            };
+            Design {
+                method: req.method,
+                controller,
+                closed_loop_poles,
+                sliding_poles: eigenvalues(surface.g_tilde11.as_ref())?,
+                canonical: surface.form.clone(),
+                k: Some(surface.k.clone()),
+                k_intervals: surface.k_intervals.clone(),
+                f,
+                system,
+                robustness,
+                tracking,
+                boundary_layer: None,
+                fictitious_zeros: Some(surface.fictitious_zeros.clone()),
+                details: Details::Static(Box::new(surface)),
+                warnings: Vec::new(),
+            }
+        }
+        Method::Dynamic => {
+            let fc = req.fc.as_ref().ok_or_else(|| missing("Fc", "method = \"dynamic\" needs `Fc` or `fc_poles`"))?;
+            let gamma = req
+                .gamma
+                .as_ref()
+                .ok_or_else(|| missing("Gamma", "method = \"dynamic\" needs `Gamma` or `gamma_poles`"))?;
+            let d = design_dynamic(plant, fc, gamma, req.coordinates)?;
+            warnings.extend(d.warnings.iter().cloned());
+            let robustness = match req.robustness {
+                Some(_) => Some(robustness::dynamic_bound(&d)?),
+                None => None,
+            };
+            let f = match &robustness {
+                Some(r) => &r.f2 * &d.f_unit,
+                None => d.f_unit.clone(),
+            };
+            let q = n - m;
+            let sliding_poles = eigenvalues(d.g_tilde_c.as_ref().submatrix(0, 0, 2 * q, 2 * q))?;
+            Design {
+                method: req.method,
+                controller: d.controller.clone(),
+                closed_loop_poles: d.closed_loop_poles.clone(),
+                sliding_poles,
+                canonical: d.form.clone(),
+                k: None,
+                k_intervals: None,
+                f,
+                system: plant_system(plant),
+                robustness,
+                tracking: None,
+                boundary_layer: None,
+                fictitious_zeros: None,
+                details: Details::Dynamic(Box::new(d)),
+                warnings: Vec::new(),
+            }
+        }
+        Method::DynamicIntegral => {
+            let omega = req
+                .omega
+                .as_ref()
+                .ok_or_else(|| missing("Omega", "method = \"dynamic-integral\" needs `Omega` or `omega_poles`"))?;
+            let gains = req.surface_gains.as_ref().ok_or_else(|| {
+                missing("sliding_poles", "method = \"dynamic-integral\" needs `sliding_poles` or `K1` and `Kr`")
+            })?;
+            let sr = req.sr.clone().unwrap_or_else(|| Mat::zeros(m, m));
+            let d = design_tracking(plant, omega, gains, &sr, req.coordinates)?;
+            warnings.extend(d.warnings.iter().cloned());
+            let robustness = match req.robustness {
+                Some(_) => Some(robustness::tracking_bound(&d)?),
+                None => None,
+            };
+            let f = match &robustness {
+                Some(r) => &r.f2 * &d.f_unit,
+                None => d.f_unit.clone(),
+            };
+            let tracking = TrackingData {
+                f_r: d.controller.d_r.clone(),
+                integrator_states: (0..m).collect(),
+                steady_state_surface_residual: 0.0,
+                tracking_residual: 0.0,
+            };
+            let ng = d.g_tilde_c.nrows() - m;
+            let sliding_poles = eigenvalues(d.g_tilde_c.as_ref().submatrix(0, 0, ng, ng))?;
+            Design {
+                method: req.method,
+                controller: d.controller.clone(),
+                closed_loop_poles: d.closed_loop_poles.clone(),
+                sliding_poles,
+                canonical: d.form.clone(),
+                k: None,
+                k_intervals: None,
+                f,
+                system: plant_system(plant),
+                robustness,
+                tracking: Some(tracking),
+                boundary_layer: None,
+                fictitious_zeros: None,
+                details: Details::Tracking(Box::new(d)),
+                warnings: Vec::new(),
+            }
+        }
+    };
+    let mut design = design;
+    if let Some(r) = &design.robustness {
+        warnings.extend(r.warnings.iter().cloned());
+        if let Some(xi) = req.xi_bound {
+            design.boundary_layer = Some(r.sh_norm * xi);
+        }
+    }
+    design.warnings = warnings;
+    Ok(design)
+}

@@ -1,0 +1,349 @@
+//! Robustness bounds: the LMIs of §3.3.5 (static) and §4.3.3 (dynamic), and the state-feedback
+//! min-max bound of §4.4.2 for comparison.
+//!
+//! **Bound.** With the closed loop in the coordinates x̃ of the design, G̃c = [[G̃11, G̃12], [0, 0]]
+//! ((3.3.13), (4.3.21), (6.3.30)) and the Lyapunov matrix P̃ = blkdiag(P̃1, P̃2) forced by the
+//! structural constraint Hᵀ P = F C G⁻¹ ((3.3.18)–(3.3.20)), the difference of V = xᵀPx along the
+//! uncertain loop is ΔV = −x̃ᵀ Q̃ x̃ + ξᵀ H2ᵀ P̃2 H2 ξ with Q̃ = P̃ − G̃cᵀ P̃ G̃c ((3.2.6), (3.3.22)).
+//! If `Rᵀ Q̃ R ⪰ Nᵀ N` (R maps the reported state x to x̃, N selects the cone-bounded state z = N x)
+//! and `H2ᵀ P̃2 H2 ⪯ μ I`, then ‖ξ‖ < ‖z‖/√μ implies ΔV < 0: the loop tolerates matched
+//! uncertainty with ‖ξ(k)‖ < ρ₁ ‖z(k)‖, ρ₁ = 1/√μ (3.3.25), (4.3.31).
+//!
+//! **Linear SDP** (errata 7). The thesis's problems (3.3.27)–(3.3.29) and (4.3.36)–(4.3.37) are
+//! homogeneous in (P, α); fixing the scale by the normalisation `Rᵀ Q̃ R ⪰ Nᵀ N` makes them
+//!
+//! ```text
+//! minimise μ  subject to  Rᵀ (P̃ − G̃cᵀ P̃ G̃c) R − NᵀN ⪰ 0,   μ I − H2ᵀ P̃2 H2 ⪰ 0,   P̃1, P̃2 ≻ 0.
+//! ```
+//!
+//! Static designs (§3.3.5): z = x, the state of the design system, and the normalisation
+//! `Q ⪰ I` is imposed in the original coordinates (R = T̃ T̄, errata 4) or, as an explicit option,
+//! in the canonical coordinates x̃ (R = I) — the convention that reproduces §4.4.2's 0.0528.
+//! Dynamic designs (§4.3.3): z = x_p, the plant state in the plant's physical coordinates
+//! (errata 6).
+//!
+//! Every bound is verified before it is reported: the constraints are re-evaluated in f64 from
+//! the returned P̃ (minimum eigenvalues), μ is recomputed as λ_max(HᵀPH), the structural identity
+//! Hᵀ P = F C G⁻¹ (3.2.9) and Q ≻ 0 (3.2.7) are checked in the original coordinates.
+
+use crate::design::DesignSystem;
+use crate::error::{DesignError, Result};
+use crate::static_odsmc::SurfaceDesign;
+use odsmc_lmi::{Expr, Problem, Status, Var};
+use odsmc_lti::linalg::{blkdiag, frobenius, inverse, max_abs_diff, max_eig_sym, min_eig_sym, solve, sym_part};
+use odsmc_lti::mateqn::dare_cheap;
+use odsmc_lti::{Mat, MatRef};
+
+/// Where the normalisation `Q ⪰ I` of the static bound is imposed (errata 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Normalisation {
+    /// In the original coordinates of the design system: (T̃T̄)ᵀ Q̃ (T̃T̄) ⪰ I (default).
+    Original,
+    /// In the canonical coordinates x̃: Q̃ ⪰ I (reproduces the 0.0528 of §4.4.2).
+    Canonical,
+}
+
+impl Normalisation {
+    /// The spec-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Normalisation::Original => "original",
+            Normalisation::Canonical => "canonical",
+        }
+    }
+    /// Parses a spec-file name.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "original" => Some(Normalisation::Original),
+            "canonical" => Some(Normalisation::Canonical),
+            _ => None,
+        }
+    }
+}
+
+/// A verified robustness bound.
+#[derive(Debug, Clone)]
+pub struct Robustness {
+    /// The optimal μ.
+    pub mu: f64,
+    /// ρ₁ = 1/√μ: the loop is stable for ‖ξ(k)‖ < ρ₁ ‖z(k)‖.
+    pub rho1: f64,
+    /// Where Q ⪰ I was imposed (static designs) — for dynamic designs this is `Original`.
+    pub normalisation: Normalisation,
+    /// All a-posteriori checks passed.
+    pub verified: bool,
+    /// What the cone-bounded state z is, e.g. `"x = col(x_r, x_p), the augmented state"`.
+    pub bounded_state: String,
+    /// P̃1.
+    pub p_tilde1: Mat<f64>,
+    /// P̃2.
+    pub p_tilde2: Mat<f64>,
+    /// P = Rᵀ P̃ R in the reported coordinates.
+    pub p: Mat<f64>,
+    /// Q = Rᵀ Q̃ R in the reported coordinates ((3.2.7) for static designs).
+    pub q: Mat<f64>,
+    /// F2 = H2ᵀ P̃2 (3.3.21) — F̃ in Chapter 4.
+    pub f2: Mat<f64>,
+    /// ‖S H‖ = ‖Hᵀ P H‖ = ‖F2 H2‖: the boundary layer per unit ‖ξ‖ (§5.4, (5.4.1)).
+    pub sh_norm: f64,
+    /// λ_min of the normalisation constraint (≥ 0 up to the solver tolerance).
+    pub min_eig_normalisation: f64,
+    /// Relative residual of Hᵀ P = F C G⁻¹ (3.2.9) (static designs).
+    pub structural_residual: f64,
+    /// Solver iterations and status text.
+    pub solver: String,
+    /// Non-fatal observations.
+    pub warnings: Vec<String>,
+}
+
+/// The generic bound problem: G̃c (with its (n−m) + m partition), H2, R and N.
+struct BoundProblem<'a> {
+    g_tilde_c: MatRef<'a, f64>,
+    n1: usize,
+    h2: MatRef<'a, f64>,
+    r: MatRef<'a, f64>,
+    nsel: MatRef<'a, f64>,
+    section: &'a str,
+}
+
+struct BoundSolution {
+    mu: f64,
+    p1: Mat<f64>,
+    p2: Mat<f64>,
+    min_eig_norm: f64,
+    solver: String,
+}
+
+fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
+    let err = |detail: String| DesignError::Robustness { section: bp.section.into(), detail };
+    let na = bp.g_tilde_c.nrows();
+    let m = na - bp.n1;
+    let mut prob = Problem::new();
+    let p1 = prob.sym("P1", bp.n1).map_err(|e| err(e.to_string()))?;
+    let p2 = prob.sym("P2", m).map_err(|e| err(e.to_string()))?;
+    let mu = prob.scalar("mu").map_err(|e| err(e.to_string()))?;
+    let ptilde = Expr::block_diag(&[Expr::from(&p1), Expr::from(&p2)]).map_err(|e| err(e.to_string()))?;
+    let gc = bp.g_tilde_c.to_owned();
+    let q = ptilde.minus(&ptilde.congruence(&gc).map_err(|e| err(e.to_string()))?).map_err(|e| err(e.to_string()))?;
+    let rq = q.congruence(&bp.r.to_owned()).map_err(|e| err(e.to_string()))?;
+    let ntn = bp.nsel.transpose() * bp.nsel;
+    let c1 = rq.minus(&Expr::constant(&ntn)).map_err(|e| err(e.to_string()))?;
+    prob.psd("normalisation", &c1, 0.0).map_err(|e| err(e.to_string()))?;
+    let h2 = bp.h2.to_owned();
+    let hph = Expr::from(&p2).congruence(&h2).map_err(|e| err(e.to_string()))?;
+    let c2 =
+        Expr::scaled_identity(&mu, m).map_err(|e| err(e.to_string()))?.minus(&hph).map_err(|e| err(e.to_string()))?;
+    prob.psd("H2ᵀP̃2H2 ⪯ μI", &c2, 0.0).map_err(|e| err(e.to_string()))?;
+    prob.pd("P̃1 ≻ 0", &Expr::from(&p1)).map_err(|e| err(e.to_string()))?;
+    prob.pd("P̃2 ≻ 0", &Expr::from(&p2)).map_err(|e| err(e.to_string()))?;
+    prob.minimise_scalar(&mu).map_err(|e| err(e.to_string()))?;
+    let sol = prob.solve(&Default::default()).map_err(|e| err(e.to_string()))?;
+    match sol.status() {
+        Status::Optimal => {}
+        other => return Err(err(format!("the SDP was not solved to a verified optimum: {other:?}"))),
+    }
+    let _: &Var = &mu;
+    Ok(BoundSolution {
+        mu: sol.scalar(&mu),
+        p1: sym_part(sol.value(&p1).as_ref()),
+        p2: sym_part(sol.value(&p2).as_ref()),
+        min_eig_norm: sol.min_eigenvalue("normalisation").unwrap_or(f64::NAN),
+        solver: sol.summary(),
+    })
+}
+
+/// Certified μ of a given P̃: the smallest μ for which the constraints hold exactly at this P̃,
+/// `μ = λ_max(H2ᵀP̃2H2) · λ_max(N (RᵀQ̃R)⁻¹ Nᵀ)` (requires RᵀQ̃R ≻ 0). It does not depend on the
+/// solver's tolerances, only on the returned matrices.
+fn certified_mu(bp: &BoundProblem<'_>, p1: &Mat<f64>, p2: &Mat<f64>) -> Result<(f64, Mat<f64>, f64)> {
+    let pt = blkdiag(&[p1.as_ref(), p2.as_ref()]);
+    let gc = bp.g_tilde_c;
+    let qt = sym_part((&pt - gc.transpose() * &pt * gc).as_ref());
+    let rqr = sym_part((bp.r.transpose() * &qt * bp.r).as_ref());
+    let lmin = min_eig_sym(rqr.as_ref())?;
+    if !(lmin > 0.0) {
+        return Err(DesignError::Robustness {
+            section: bp.section.into(),
+            detail: format!("the returned P̃ does not make Q̃ positive definite (λ_min(RᵀQ̃R) = {lmin:.3e})"),
+        });
+    }
+    let x = solve("RᵀQ̃R", rqr.as_ref(), bp.nsel.transpose(), "certified bound")?;
+    let c = max_eig_sym((bp.nsel * &x).as_ref())?;
+    let hph = sym_part((bp.h2.transpose() * p2 * bp.h2).as_ref());
+    let r = max_eig_sym(hph.as_ref())?;
+    Ok((r * c, qt, lmin))
+}
+
+fn finish(
+    bp: &BoundProblem<'_>,
+    sol: BoundSolution,
+    normalisation: Normalisation,
+    bounded_state: String,
+) -> Result<(Robustness, Mat<f64>)> {
+    let (mu_cert, qt, _) = certified_mu(bp, &sol.p1, &sol.p2)?;
+    let mut warnings = Vec::new();
+    let rel = (mu_cert - sol.mu).abs() / sol.mu.abs().max(f64::MIN_POSITIVE);
+    // The solver's μ and the certified μ differ by the solver's feasibility tolerance (~1e-8);
+    // a larger gap means the returned point is not what the solver claims.
+    let verified = rel <= 1e-4;
+    if !verified {
+        warnings.push(format!("robustness: solver μ = {:.6e} but the returned P certifies only μ = {mu_cert:.6e}; the certified value is reported", sol.mu));
+    }
+    let pt = blkdiag(&[sol.p1.as_ref(), sol.p2.as_ref()]);
+    let p = sym_part((bp.r.transpose() * &pt * bp.r).as_ref());
+    let q = sym_part((bp.r.transpose() * &qt * bp.r).as_ref());
+    let f2 = bp.h2.transpose() * &sol.p2;
+    let sh = sym_part((bp.h2.transpose() * &sol.p2 * bp.h2).as_ref());
+    let sh_norm = max_eig_sym(sh.as_ref())?;
+    Ok((
+        Robustness {
+            mu: mu_cert,
+            rho1: 1.0 / mu_cert.sqrt(),
+            normalisation,
+            verified,
+            bounded_state,
+            p_tilde1: sol.p1,
+            p_tilde2: sol.p2,
+            p,
+            q,
+            f2,
+            sh_norm,
+            min_eig_normalisation: sol.min_eig_norm,
+            structural_residual: 0.0,
+            solver: sol.solver,
+            warnings,
+        },
+        pt,
+    ))
+}
+
+/// The robustness bound of a static ODSMC (§3.3.5): minimise μ over P̃ = blkdiag(P̃1, P̃2) ≻ 0
+/// with Q ⪰ I (in the coordinates chosen by `normalisation`) and H2ᵀP̃2H2 ⪯ μI; report μ,
+/// ρ₁ = 1/√μ, P, Q, F2 = H2ᵀP̃2, all verified.
+///
+/// # Errors
+/// [`DesignError::Robustness`] if the SDP fails or its answer fails verification;
+/// [`DesignError::Verification`] if Hᵀ P = F C G⁻¹ (3.2.9) or (3.2.7) fails.
+pub fn static_bound(s: &SurfaceDesign, sys: &DesignSystem, normalisation: Normalisation) -> Result<Robustness> {
+    let n = s.form.n;
+    let m = s.form.m;
+    let mmap = &s.t_tilde * &s.form.t_bar; // x ↦ x̃
+    let eye = Mat::<f64>::identity(n, n);
+    let (r, bounded) = match normalisation {
+        Normalisation::Original => {
+            (mmap.clone(), "x, the state of the design system in its original coordinates".to_string())
+        }
+        Normalisation::Canonical => {
+            (eye.clone(), "x̃ = T̃ T̄ x, the state in the canonical coordinates of (3.3.9)".to_string())
+        }
+    };
+    let bp = BoundProblem {
+        g_tilde_c: s.g_tilde_c.as_ref(),
+        n1: n - m,
+        h2: s.form.h2.as_ref(),
+        r: r.as_ref(),
+        nsel: eye.as_ref(),
+        section: "§3.3.5",
+    };
+    let sol = solve_bound(&bp)?;
+    let (mut rob, pt) = finish(&bp, sol, normalisation, bounded)?;
+    // Report P and Q in the ORIGINAL coordinates whatever the normalisation.
+    let p = sym_part((mmap.transpose() * &pt * &mmap).as_ref());
+    let (g, h) = (sys.g.as_ref(), sys.h.as_ref());
+    let hph = h.transpose() * &p * h;
+    let hph_inv = inverse("HᵀPH", hph.as_ref(), "(3.2.7)")?;
+    let q =
+        sym_part((&p + g.transpose() * &p * h * &hph_inv * h.transpose() * &p * g - g.transpose() * &p * g).as_ref());
+    let qmin = min_eig_sym(q.as_ref())?;
+    // (3.2.9): Hᵀ P = F C G⁻¹ = F L with F = F2 [K I] Tᵀ.
+    let f = &rob.f2 * &s.k_i_t;
+    let s_mat = &f * &s.form.l;
+    let resid =
+        max_abs_diff((h.transpose() * &p).as_ref(), s_mat.as_ref()) / frobenius(s_mat.as_ref()).max(f64::MIN_POSITIVE);
+    if !(qmin > 0.0) {
+        return Err(DesignError::Verification {
+            what: "Q ≻ 0 (3.2.7)".into(),
+            detail: format!("λ_min(Q) = {qmin:.3e}"),
+        });
+    }
+    if resid > 1e-7 {
+        return Err(DesignError::Verification {
+            what: "Hᵀ P = F C G⁻¹ (3.2.9)".into(),
+            detail: format!("relative residual {resid:.3e}"),
+        });
+    }
+    rob.p = p;
+    rob.q = q;
+    rob.structural_residual = resid;
+    Ok(rob)
+}
+
+/// The state-feedback min-max bound of §4.4.2 (Sharav-Schapiro et al. 1999), for comparison: P
+/// from the cheap-control Riccati equation (4.2.7) with Q = I and η = λ_min(Q)/λ_max(HᵀPH);
+/// returns (μ = 1/η, ρ₁ = √η, P).
+///
+/// # Errors
+/// Failures of [`dare_cheap`].
+pub fn state_feedback_bound(g: MatRef<'_, f64>, h: MatRef<'_, f64>) -> Result<(f64, f64, Mat<f64>)> {
+    let n = g.nrows();
+    let s = dare_cheap(g, h, Mat::<f64>::identity(n, n).as_ref())?;
+    Ok((s.mu, s.rho1, s.p))
+}
+
+fn plant_state_label(as_given: bool) -> String {
+    if as_given {
+        "x_p, the plant state in the coordinates the plant was given in (coordinates = \"as-given\")".into()
+    } else {
+        "x_p, the plant state in the plant's physical coordinates (errata 6)".into()
+    }
+}
+
+/// The robustness bound of a dynamic ODSMC (§4.3.3, as the linear SDP of errata 7): minimise μ
+/// with x_pᵀx_p ≤ xᵀ T̃ᵀQ̃T̃ x and H2ᵀP̃2H2 ⪯ μI, the cone bound taken on the plant state x_p in
+/// physical coordinates (errata 6). P is reported in the coordinates col(x_c, x_p).
+///
+/// # Errors
+/// [`DesignError::Robustness`] if the SDP fails or its answer fails verification.
+pub fn dynamic_bound(d: &crate::dynamic::DynamicDesign) -> Result<Robustness> {
+    let (np, m) = (d.form.n, d.form.m);
+    let q = np - m;
+    let coords = blkdiag(&[Mat::<f64>::identity(q, q).as_ref(), d.form.t_bar.as_ref()]);
+    let r = &d.t_tilde * &coords;
+    let nsel = Mat::from_fn(np, q + np, |i, j| if j == q + i { 1.0 } else { 0.0 });
+    let bp = BoundProblem {
+        g_tilde_c: d.g_tilde_c.as_ref(),
+        n1: 2 * q,
+        h2: d.form.h2.as_ref(),
+        r: r.as_ref(),
+        nsel: nsel.as_ref(),
+        section: "§4.3.3",
+    };
+    let sol = solve_bound(&bp)?;
+    Ok(finish(&bp, sol, Normalisation::Original, plant_state_label(d.form.as_given))?.0)
+}
+
+/// The robustness bound of a dynamic tracking ODSMC: the LMI of §4.3.3 applied to the augmented
+/// system (6.3.9)–(6.3.11) in the coordinates x̃ = T̃ x_a of (6.3.26), x_a = col(x1, x_c, x_r, x2);
+/// the cone bound is taken on the plant state x_p = T̄⁻¹ col(x1, x2) in physical coordinates. P is
+/// reported in the coordinates x_a.
+///
+/// # Errors
+/// [`DesignError::Robustness`] if the SDP fails or its answer fails verification.
+pub fn tracking_bound(d: &crate::tracking::TrackingDesign) -> Result<Robustness> {
+    let (n, m) = (d.form.n, d.form.m);
+    let q = n - m;
+    let na = 2 * n;
+    let o3 = 2 * q + m;
+    let sel = Mat::from_fn(n, na, |i, j| if (i < q && j == i) || (i >= q && j == o3 + (i - q)) { 1.0 } else { 0.0 });
+    let nsel = &d.form.t_bar_inv * &sel;
+    let bp = BoundProblem {
+        g_tilde_c: d.g_tilde_c.as_ref(),
+        n1: na - m,
+        h2: d.form.h2.as_ref(),
+        r: d.t_tilde.as_ref(),
+        nsel: nsel.as_ref(),
+        section: "§4.3.3 applied to (6.3.9)–(6.3.11)",
+    };
+    let sol = solve_bound(&bp)?;
+    Ok(finish(&bp, sol, Normalisation::Original, plant_state_label(d.form.as_given))?.0)
+}
