@@ -4,6 +4,9 @@
 //! faults and bumpless resets are compared against the runtime, which implements the same
 //! semantics operation for operation.
 
+// Index loops mirror the matrix formulas.
+#![allow(clippy::needless_range_loop)]
+
 #[path = "export/common.rs"]
 mod common;
 

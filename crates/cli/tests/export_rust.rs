@@ -6,6 +6,9 @@
 //! (configuration equality), the library's `Controller::step` (bitwise in `f64`) and the `f32`
 //! forward-error bound.
 
+// Index loops mirror the matrix formulas.
+#![allow(clippy::needless_range_loop)]
+
 #[path = "export/common.rs"]
 mod common;
 

@@ -1,6 +1,6 @@
 //! Fixtures shared by the export tests: seeded random controllers, their design JSON, the C
 //! compile-and-run harness, and the `f32` forward-error bound.
-#![allow(dead_code, clippy::needless_range_loop)]
+#![allow(dead_code, clippy::needless_range_loop, clippy::too_many_arguments)]
 
 use faer::Mat;
 use odsmc_cli::export::ExportDesign;
