@@ -59,7 +59,8 @@ fn measure(name: &str, plant: impl Fn() -> Plant, k: &Controller, opts: SimOptio
 fn main() {
     let mut out = String::new();
     let _ = writeln!(out, "# odsmc-sim throughput\n");
-    let _ = writeln!(out, "Samples (controller steps) per second of `Simulation::run_into`, allocation-free, one core.\n");
+    let _ =
+        writeln!(out, "Samples (controller steps) per second of `Simulation::run_into`, allocation-free, one core.\n");
     let _ = writeln!(out, "| loop | samples per run | runs | ms per run | samples/s |");
     let _ = writeln!(out, "|---|---|---|---|---|");
 

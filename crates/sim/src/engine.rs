@@ -20,9 +20,7 @@
 use crate::error::{Result, SimError, check_finite_slice, check_len};
 use crate::law::{ControlLaw, StateLayout};
 use crate::plant::{Integrator, Plant, Runner};
-use crate::signal::{
-    ActuatorLimits, Disturbance, DisturbanceState, Noise, NoiseState, Reference, ReferenceState,
-};
+use crate::signal::{ActuatorLimits, Disturbance, DisturbanceState, Noise, NoiseState, Reference, ReferenceState};
 use crate::trajectory::{DenseTrajectory, Signal, Trajectory};
 use faer::Mat;
 use odsmc_lti::linalg::check_shape;

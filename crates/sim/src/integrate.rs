@@ -20,6 +20,9 @@
 //! * L. F. Shampine, "Some practical Runge–Kutta formulas", *Math. Comp.* 46 (1986) 135–150
 //!   (the dense-output coefficients, as used in Hairer's `DOPRI5`).
 
+// The kernels index several stage vectors in lockstep; iterator zips would obscure the formulas.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{Result, SimError};
 
 /// Scratch space and method of the classical fourth-order Runge–Kutta scheme.
@@ -111,14 +114,15 @@ impl DopriSettings {
     /// # Errors
     /// [`SimError::InvalidArgument`] naming the offending field.
     pub fn validate(&self) -> Result<()> {
-        let bad = |name: &str, reason: &str| Err(SimError::InvalidArgument { name: name.into(), reason: reason.into() });
+        let bad =
+            |name: &str, reason: &str| Err(SimError::InvalidArgument { name: name.into(), reason: reason.into() });
         if !(self.rtol.is_finite() && self.rtol > 0.0) {
             return bad("rtol", "must be a finite positive number (e.g. 1e-8)");
         }
         if !(self.atol.is_finite() && self.atol > 0.0) {
             return bad("atol", "must be a finite positive number (e.g. 1e-10)");
         }
-        if !(self.h_max > 0.0) {
+        if self.h_max.is_nan() || self.h_max <= 0.0 {
             return bad("h_max", "must be positive");
         }
         if !(self.h_min.is_finite() && self.h_min > 0.0 && self.h_min < self.h_max) {
@@ -345,9 +349,7 @@ impl Dopri5 {
         let t1 = 1.0 - theta;
         for (i, o) in out.iter_mut().enumerate() {
             *o = self.cont[0][i]
-                + theta
-                    * (self.cont[1][i]
-                        + t1 * (self.cont[2][i] + theta * (self.cont[3][i] + t1 * self.cont[4][i])));
+                + theta * (self.cont[1][i] + t1 * (self.cont[2][i] + theta * (self.cont[3][i] + t1 * self.cont[4][i])));
         }
     }
 

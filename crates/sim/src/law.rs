@@ -380,8 +380,7 @@ impl UnitVectorSmc {
                 return Err(SimError::InvalidArgument { name: name.into(), reason: format!("must be ≥ 0, got {v}") });
             }
         }
-        if max_abs_diff(p2, p2.transpose()) > 1e-12 * odsmc_lti::linalg::max_abs(p2).max(1.0)
-            || min_eig_sym(p2)? <= 0.0
+        if max_abs_diff(p2, p2.transpose()) > 1e-12 * odsmc_lti::linalg::max_abs(p2).max(1.0) || min_eig_sym(p2)? <= 0.0
         {
             return Err(SimError::InvalidArgument {
                 name: "P2".into(),

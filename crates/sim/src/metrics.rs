@@ -86,7 +86,7 @@ pub fn step_metrics(t: &[f64], y: &[f64], target: f64, band: f64) -> Result<Step
     }
     let y0 = y[0];
     let delta = target - y0;
-    if !(delta.abs() > 1e-300) || !delta.is_finite() {
+    if delta.abs() <= 1e-300 || !delta.is_finite() {
         return Err(SimError::InvalidArgument {
             name: "step".into(),
             reason: format!("the step size y* − y(t_step) = {delta} must be non-zero and finite"),

@@ -296,7 +296,12 @@ impl Runner {
                         ),
                     });
                 }
-                Ok(Runner::Discrete { g: s.a().to_owned(), h: s.b().to_owned(), c: s.c().to_owned(), tmp: vec![0.0; nx] })
+                Ok(Runner::Discrete {
+                    g: s.a().to_owned(),
+                    h: s.b().to_owned(),
+                    c: s.c().to_owned(),
+                    tmp: vec![0.0; nx],
+                })
             }
             Plant::ContinuousLti(s) => {
                 strictly_proper(&s)?;
@@ -327,7 +332,7 @@ impl Runner {
     /// receives the states at `t0 + j·ts/M`, `j = 1 … M−1` (row-major, `(M−1)·nx` entries).
     pub(crate) fn advance(&mut self, t0: f64, ts: f64, x: &mut [f64], w: &[f64], dense: &mut [f64]) -> Result<()> {
         let nx = x.len();
-        let m_pts = if nx == 0 { 0 } else { dense.len() / nx + 1 };
+        let m_pts = dense.len().checked_div(nx).map_or(0, |q| q + 1);
         match self {
             Runner::Discrete { g, h, tmp, .. } => {
                 lti_step(g, h, x, w, tmp);

@@ -131,7 +131,8 @@ pub fn series(tr: &Trajectory, q: Quantity, label: &str) -> Series {
 pub fn trajectory_figure(tr: &Trajectory, title: &str) -> Figure {
     let t_label = "t [s]".to_string();
     let mut panels = Vec::new();
-    let mut outs = Panel { title: "outputs".into(), x_label: t_label.clone(), y_label: "y".into(), ..Default::default() };
+    let mut outs =
+        Panel { title: "outputs".into(), x_label: t_label.clone(), y_label: "y".into(), ..Default::default() };
     for i in 0..tr.y.width {
         outs.series.push(series(tr, Quantity::Output(i), &tr.y.names.get(i).cloned().unwrap_or_default()));
     }
@@ -142,7 +143,8 @@ pub fn trajectory_figure(tr: &Trajectory, title: &str) -> Figure {
         outs.y_label = tr.y.names[0].clone();
     }
     panels.push(outs);
-    let mut ins = Panel { title: "inputs (held)".into(), x_label: t_label.clone(), y_label: "u".into(), ..Default::default() };
+    let mut ins =
+        Panel { title: "inputs (held)".into(), x_label: t_label.clone(), y_label: "u".into(), ..Default::default() };
     for i in 0..tr.u.width {
         ins.series.push(series(tr, Quantity::Input(i), &tr.u.names.get(i).cloned().unwrap_or_default()));
     }
@@ -162,10 +164,7 @@ pub fn trajectory_figure(tr: &Trajectory, title: &str) -> Figure {
     panels.push(xs);
     if tr.s.width > 0 {
         let mut sp = Panel {
-            title: format!(
-                "sliding function s = S z, z = {}",
-                tr.surface_state.map_or("x", |l| l.describe())
-            ),
+            title: format!("sliding function s = S z, z = {}", tr.surface_state.map_or("x", |l| l.describe())),
             x_label: t_label.clone(),
             y_label: "s".into(),
             ..Default::default()
@@ -288,7 +287,9 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, panel: &Panel) 
         let style = ShapeStyle { color: color.to_rgba(), filled: false, stroke_width: 2 };
         let finite = |(x, y): (f64, f64)| x.is_finite() && y.is_finite();
         let pts: Vec<(f64, f64)> = match s.style {
-            SeriesStyle::Line | SeriesStyle::Points => s.x.iter().copied().zip(s.y.iter().copied()).filter(|p| finite(*p)).collect(),
+            SeriesStyle::Line | SeriesStyle::Points => {
+                s.x.iter().copied().zip(s.y.iter().copied()).filter(|p| finite(*p)).collect()
+            }
             SeriesStyle::Steps => {
                 let mut v = Vec::with_capacity(2 * s.x.len());
                 for k in 0..s.x.len() {

@@ -451,7 +451,8 @@ impl Scenario {
             r.sampled = Some(s);
         }
         if let Some(p) = spec.prefilter {
-            r.prefilter = Some(Prefilter { time_constant: p.time_constant, rate_limit: p.rate_limit.map(|v| v * scale) });
+            r.prefilter =
+                Some(Prefilter { time_constant: p.time_constant, rate_limit: p.rate_limit.map(|v| v * scale) });
         }
         r.validate().map_err(|e| key_err(self.key("reference"), e))?;
         Ok(r)
@@ -642,7 +643,8 @@ pub fn run_scenario(
                 reason: "the switched law (5.5.7) needs HᵀPH of the design".into(),
             })?;
             Box::new(
-                SwitchedLti::new(controller.clone(), s, hph.as_ref(), eta, layout, dims.0).map_err(|e| key_err(key, e))?,
+                SwitchedLti::new(controller.clone(), s, hph.as_ref(), eta, layout, dims.0)
+                    .map_err(|e| key_err(key, e))?,
             )
         }
     };

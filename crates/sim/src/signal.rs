@@ -117,7 +117,8 @@ impl SampledSignal {
         interpolation: Interpolation,
     ) -> Result<Self> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io { path: p.clone(), reason: e.to_string() })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| SimError::Io { path: p.clone(), reason: e.to_string() })?;
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
         let (_, header) =
             lines.next().ok_or_else(|| SimError::Csv { path: p.clone(), line: 1, reason: "empty file".into() })?;
@@ -547,7 +548,7 @@ impl ActuatorLimits {
                     reason: format!("need min ≤ max, got [{}, {}]", self.min[i], self.max[i]),
                 });
             }
-            if !(self.rate[i] > 0.0) {
+            if self.rate[i].is_nan() || self.rate[i] <= 0.0 {
                 return Err(SimError::InvalidArgument {
                     name: format!("actuator.rate of input {}", i + 1),
                     reason: format!("must be positive (∞ for none), got {}", self.rate[i]),

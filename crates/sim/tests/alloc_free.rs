@@ -45,8 +45,8 @@ fn count<F: FnOnce()>(f: F) -> usize {
 #[test]
 fn stepping_is_allocation_free() {
     // 1. Discrete LTI with everything switched on.
-    let plant = StateSpace::discrete(m(&[&[0.9, 0.1], &[0.0, 0.8]]), m(&[&[0.0], &[0.1]]), m(&[&[1.0, 0.0]]), 0.1)
-        .unwrap();
+    let plant =
+        StateSpace::discrete(m(&[&[0.9, 0.1], &[0.0, 0.8]]), m(&[&[0.0], &[0.1]]), m(&[&[1.0, 0.0]]), 0.1).unwrap();
     let k = Controller::new(0.1, m(&[&[1.0]]), m(&[&[-0.1]]), m(&[&[0.1]]), m(&[&[1.0]]), m(&[&[-0.5]]), m(&[&[0.0]]))
         .unwrap();
     let o = SimOptions {

@@ -25,7 +25,15 @@ fn beaver_data() -> (Mat<f64>, Mat<f64>) {
     let a12 = ah.as_ref().submatrix(0, 2, 2, 2).to_owned();
     let target = Mat::from_fn(2, 2, |i, j| if i == j { -(i as f64) - 1.0 } else { 0.0 });
     let k = inverse("A12", a12.as_ref(), "test").unwrap() * (&a11 - &target);
-    let ki = Mat::from_fn(2, 4, |i, j| if j < 2 { k[(i, j)] } else if j - 2 == i { 1.0 } else { 0.0 });
+    let ki = Mat::from_fn(2, 4, |i, j| {
+        if j < 2 {
+            k[(i, j)]
+        } else if j - 2 == i {
+            1.0
+        } else {
+            0.0
+        }
+    });
     let s = &ki * &t;
     // Sliding poles {−1, −2}.
     let ev = eigenvalues((&a11 - &a12 * &k).as_ref()).unwrap();

@@ -3,8 +3,8 @@
 
 use faer::Mat;
 use odsmc_lti::{Controller, StateSpace};
-use odsmc_sim::law::{ControlLaw, LtiLaw, StateLayout};
 use odsmc_sim::integrate::DopriSettings;
+use odsmc_sim::law::{ControlLaw, LtiLaw, StateLayout};
 use odsmc_sim::signal::{Disturbance, DisturbanceTerm, Noise, NoiseKind, Reference};
 use odsmc_sim::{Integrator, Plant, SimOptions, simulate};
 
@@ -195,12 +195,7 @@ fn mismatched_dimensions_are_errors_naming_the_part() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("initial_state"), "{e}");
-    let e = simulate(
-        Plant::Discrete(sys.c2d(0.1).unwrap()),
-        Box::new(LtiLaw::new(k.clone())),
-        opts(1.0),
-    )
-    .unwrap_err();
+    let e = simulate(Plant::Discrete(sys.c2d(0.1).unwrap()), Box::new(LtiLaw::new(k.clone())), opts(1.0)).unwrap_err();
     assert!(e.to_string().contains("sample time"), "{e}");
     let e = simulate(
         Plant::ContinuousLti(sys),

@@ -20,16 +20,8 @@ fn out_dir() -> std::path::PathBuf {
 fn run() -> odsmc_sim::Trajectory {
     // Continuous double integrator with an integral controller, dense output for the states.
     let sys = StateSpace::continuous(m(&[&[0.0, 1.0], &[0.0, -0.5]]), m(&[&[0.0], &[1.0]]), m(&[&[1.0, 0.0]])).unwrap();
-    let k = Controller::new(
-        0.1,
-        m(&[&[1.0]]),
-        m(&[&[-0.1]]),
-        m(&[&[0.1]]),
-        m(&[&[0.8]]),
-        m(&[&[-2.0]]),
-        m(&[&[0.0]]),
-    )
-    .unwrap();
+    let k = Controller::new(0.1, m(&[&[1.0]]), m(&[&[-0.1]]), m(&[&[0.1]]), m(&[&[0.8]]), m(&[&[-2.0]]), m(&[&[0.0]]))
+        .unwrap();
     let o = SimOptions {
         sample_time: 0.1,
         duration: 15.0,

@@ -108,8 +108,9 @@ fn every_optional_key_is_used() {
 fn unknown_keys_and_bad_values_name_their_key() {
     let e = parse("[[scenario]]\nname = \"a\"\nduration = 1.0\nrefrence = {}\n").unwrap_err();
     assert!(e.contains("refrence"), "{e}");
-    let e = parse("[[scenario]]\nname = \"a\"\nduration = 1.0\ndisturbance = { sine = { amplitude = 1.0, omga = 2.0 } }\n")
-        .unwrap_err();
+    let e =
+        parse("[[scenario]]\nname = \"a\"\nduration = 1.0\ndisturbance = { sine = { amplitude = 1.0, omga = 2.0 } }\n")
+            .unwrap_err();
     assert!(e.contains("omga"), "{e}");
     let (plant, k) = loop_parts();
     let bad = |text: &str| {
@@ -147,7 +148,8 @@ fn csv_reference_is_read_relative_to_the_spec() {
     let r = run.trajectory.r.column(0);
     assert_eq!(&r[..8], &[0.0, 0.0, 0.0, 1.5, 1.5, 1.5, -1.0, -1.0]);
     std::fs::write(dir.join("bad.csv"), "t,r\n0,zero\n").unwrap();
-    let sc = parse("[[scenario]]\nname = \"b\"\nduration = 1.0\nreference = { csv = { path = \"bad.csv\" } }\n").unwrap();
+    let sc =
+        parse("[[scenario]]\nname = \"b\"\nduration = 1.0\nreference = { csv = { path = \"bad.csv\" } }\n").unwrap();
     let (plant, k) = loop_parts();
     let e = run_scenario(&sc[0], Plant::Discrete(plant), &k, &DesignQuantities::default(), Some(&dir)).unwrap_err();
     assert!(e.to_string().contains("bad.csv:2"), "{e}");

@@ -31,7 +31,8 @@ pub fn linearise(model: &dyn ContinuousModel, t: f64, x0: &[f64], u0: &[f64]) ->
     let mut x = x0.to_vec();
     let mut u = u0.to_vec();
     for j in 0..n + m {
-        let (z0, h) = if j < n { (x0[j], 1e-6 * x0[j].abs().max(1.0)) } else { (u0[j - n], 1e-6 * u0[j - n].abs().max(1.0)) };
+        let (z0, h) =
+            if j < n { (x0[j], 1e-6 * x0[j].abs().max(1.0)) } else { (u0[j - n], 1e-6 * u0[j - n].abs().max(1.0)) };
         let set = |v: f64, x: &mut Vec<f64>, u: &mut Vec<f64>| if j < n { x[j] = v } else { u[j - n] = v };
         set(z0 + h, &mut x, &mut u);
         model.derivative(t, &x, &u, &mut fp);
