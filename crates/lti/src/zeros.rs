@@ -7,11 +7,19 @@
 //! `R(λ) = [[A − λI, B], [C, D]]`
 //! loses rank below its *normal rank* (its rank for almost every λ); see the proof of Lemma 3.3.3
 //! of the thesis, which writes `[[zI − G, H], [−L, 0]]` (the same rank function). With this
-//! definition the zeros **include the decoupling zeros**: every uncontrollable mode (input
-//! decoupling zero, `[A − λI, B]` loses rank) and every unobservable mode (output decoupling zero,
-//! `[A − λI; C]` loses rank) is an invariant zero. Lemma 3.3.3 relies on this: the unobservable
-//! modes of `(Ḡ₁₁, L̄₁)` are invariant zeros of (G, H, L). For a minimal system the invariant zeros
-//! are the transmission zeros.
+//! definition the zeros **include decoupling zeros**, as far as the rank function can see them:
+//! * an unobservable mode λ (output decoupling zero, `[A − λI; C] x = 0`) gives `R(λ)[x; 0] = 0`,
+//!   so it is an invariant zero whenever the normal rank is `n + m` (full column rank: square
+//!   invertible systems, and tall systems such as the thesis' fictitious triple (G, H, L) under
+//!   assumption A2). Lemma 3.3.3 relies on exactly this: the unobservable modes of `(Ḡ₁₁, L̄₁)` are
+//!   invariant zeros of (G, H, L);
+//! * an uncontrollable mode (input decoupling zero, `yᴴ[A − λI, B] = 0`) is an invariant zero
+//!   whenever the normal rank is `n + p` (square invertible and wide systems).
+//!
+//! For a square system with an invertible transfer matrix every decoupling zero is an invariant
+//! zero; for a tall system an uncontrollable but observable mode generally is not (e.g. full state
+//! measurement, C = I, has no zeros at all). For a minimal system the invariant zeros are the
+//! transmission zeros.
 //!
 //! **Algorithm.** Orthogonal deflation of the pencil (procedure REDUCE of the paper): compress the
 //! rows of D by an SVD; if D does not have full row rank, compress the columns of the rows of C
@@ -44,14 +52,16 @@ use crate::error::{LtiError, Result};
 use crate::linalg::{EPS, check_finite, check_shape, frobenius, hstack, sort_complex, svd_full, vstack};
 use crate::statespace::StateSpace;
 use faer::diag::Diag;
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::gevd::{ComputeEigenvectors, GevdParams, gevd_real, gevd_scratch};
+use faer::linalg::temp_mat_scratch;
 use faer::{Auto, Mat, MatRef, Par, Spec, c64};
 
 /// The invariant zeros of a system and the structural information found on the way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Zeros {
-    /// Finite invariant zeros (including decoupling zeros), sorted with
+    /// Finite invariant zeros (including the decoupling zeros the rank function sees, see the
+    /// module documentation), sorted with
     /// [`crate::linalg::sort_complex`]; real zeros have an imaginary part of exactly 0 and complex
     /// zeros come in exact conjugate pairs.
     pub finite: Vec<c64>,
@@ -283,17 +293,61 @@ fn generalized_eigenvalues(a: MatRef<'_, f64>, e: MatRef<'_, f64>) -> Result<Vec
     // The unblocked QZ sweep: faster than the multishift code for the sizes met here.
     params.schur.blocking_threshold = usize::MAX;
     let params: Spec<GevdParams, f64> = Spec::new(params);
-    let mut mem = MemBuffer::new(gevd_scratch::<f64>(n, ComputeEigenvectors::No, ComputeEigenvectors::No, par, params));
+    // Right eigenvectors are requested (and discarded) because faer 0.24's eigenvalues-only path
+    // returns wrong (zero) α, β for most eigenvalues once n ≳ 32 (observed for n = 40…80 on
+    // random pencils); the path that also forms the generalized Schur vectors is correct.
+    // faer's `gevd_scratch` does not include the workspace of the eigenvector back substitution
+    // (two n-vectors of column norms, then at most three live n×2 blocks); it is added here.
+    let vec_req = StackReq::all_of(&[
+        temp_mat_scratch::<f64>(n, 1),
+        temp_mat_scratch::<f64>(n, 1),
+        temp_mat_scratch::<f64>(n, 2),
+        temp_mat_scratch::<f64>(n, 2),
+        temp_mat_scratch::<f64>(n, 2),
+        temp_mat_scratch::<f64>(n, 2),
+    ]);
+    let req = gevd_scratch::<f64>(n, ComputeEigenvectors::No, ComputeEigenvectors::Yes, par, params).or(vec_req);
+    let mut mem = MemBuffer::new(req);
     let stack = MemStack::new(&mut mem);
     let mut aa = a.to_owned();
     let mut ee = e.to_owned();
     let mut s_re = Diag::<f64>::zeros(n);
     let mut s_im = Diag::<f64>::zeros(n);
     let mut beta = Diag::<f64>::zeros(n);
-    gevd_real(aa.as_mut(), ee.as_mut(), s_re.as_mut(), s_im.as_mut(), beta.as_mut(), None, None, par, stack, params)
-        .map_err(|e| LtiError::NoConvergence { algorithm: "QZ iteration".into(), detail: format!("{e:?}") })?;
+    let mut vectors = Mat::<f64>::zeros(n, n);
+    gevd_real(
+        aa.as_mut(),
+        ee.as_mut(),
+        s_re.as_mut(),
+        s_im.as_mut(),
+        beta.as_mut(),
+        None,
+        Some(vectors.as_mut()),
+        par,
+        stack,
+        params,
+    )
+    .map_err(|e| LtiError::NoConvergence { algorithm: "QZ iteration".into(), detail: format!("{e:?}") })?;
     let (re, im, be) = (s_re.column_vector(), s_im.column_vector(), beta.column_vector());
-    Ok((0..n).map(|i| (c64::new(re[i], im[i]), be[i])).collect())
+    // A complex pair occupies two consecutive entries. faer 0.24's unblocked real QZ
+    // (`qz_real`, deflation of a 2×2 block) stores for the second entry of a pair the β of the
+    // first but the α scaled by the β of the second, so α/β of the second entry is wrong by the
+    // factor b₂/b₁ (LAPACK's DHGEQZ stores BETA(ILAST) = B2A). The first entry is right in all code
+    // paths, so the pair is rebuilt as (α, β), (ᾱ, β) from it.
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        let alpha = c64::new(re[i], im[i]);
+        if im[i] != 0.0 && i + 1 < n {
+            out.push((alpha, be[i]));
+            out.push((alpha.conj(), be[i]));
+            i += 2;
+        } else {
+            out.push((alpha, be[i]));
+            i += 1;
+        }
+    }
+    Ok(out)
 }
 
 /// Makes conjugate pairs exact and reports pairs that are indistinguishable from a double real
@@ -334,7 +388,9 @@ fn tidy_conjugates(z: &mut [c64]) {
 /// the definition, the algorithm and the tolerance).
 ///
 /// A is n×n, B n×m, C p×n, D p×m; m ≠ p is allowed. The zeros include the decoupling zeros
-/// (uncontrollable and unobservable modes). For the thesis' fictitious triple (G, H, L) pass
+/// that make the Rosenbrock matrix lose normal rank: all of them for square invertible systems,
+/// the unobservable modes of tall full-column-rank systems (the thesis' (G, H, L) under A2), the
+/// uncontrollable modes of wide full-row-rank ones. For the fictitious triple (G, H, L) pass
 /// `D = 0` (p×m).
 ///
 /// # Errors
@@ -477,8 +533,8 @@ pub fn invariant_zeros_with(
 }
 
 impl StateSpace {
-    /// Invariant zeros of the system (the zeros of its Rosenbrock matrix, decoupling zeros
-    /// included); see [`invariant_zeros`].
+    /// Invariant zeros of the system (the values where its Rosenbrock matrix loses normal rank);
+    /// see [`invariant_zeros`].
     ///
     /// # Errors
     /// [`LtiError::NoConvergence`] if an SVD or the QZ iteration fails.
