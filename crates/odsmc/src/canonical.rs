@@ -11,8 +11,10 @@
 //! columns of T, the rest is a choice of bases. The construction used here reproduces the printed
 //! T, H2 and Ḡ of the thesis when null(L) is one-dimensional (§3.4, §5.5.1):
 //!
-//! 1. `N_c` = orthonormal basis of null(L) from the SVD, each column's entry of largest magnitude
-//!    made negative (a deterministic sign; it matches the printed examples);
+//! 1. `N_c` = orthonormal basis of null(L): the trailing columns of P = G₁⋯G_p, the right
+//!    Householder reflectors of LAPACK's bidiagonalisation `dgebrd` of L (this is the basis that
+//!    LAPACK's full SVD, and hence MATLAB's `null`, returns; emulated in [`lapack_null_space`] so
+//!    that the signs match the printed examples);
 //! 2. the full QR `L H = Q R` by Householder reflections with LAPACK's sign convention
 //!    (`dgeqrf`: R_kk = −sign(α)·‖x‖);
 //! 3. `T0 = [N_cᵀ; flipud(Qᵀ) L]`, so that `T0 H = [B1; 0; H2]` with `H2 = flipud(R)` (its last m
@@ -24,7 +26,7 @@
 //! reported.
 
 use crate::error::{DesignError, Result};
-use odsmc_lti::linalg::{EPS, frobenius, inverse, max_abs, max_abs_diff, rank, singular_values, svd_full, vstack};
+use odsmc_lti::linalg::{EPS, frobenius, inverse, max_abs, max_abs_diff, rank, singular_values, vstack};
 use odsmc_lti::{Mat, MatRef};
 
 /// Residuals of the canonical-form identities, each relative to the size of the data.
@@ -91,8 +93,7 @@ pub fn householder_qr(a: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
         if xnorm == 0.0 {
             continue; // τ = 0: H = I
         }
-        let beta = -alpha.signum() * alpha.hypot(xnorm);
-        let beta = if alpha == 0.0 { -alpha.hypot(xnorm) } else { beta };
+        let beta = if alpha >= 0.0 { -alpha.hypot(xnorm) } else { alpha.hypot(xnorm) };
         let tau = (beta - alpha) / beta;
         let scale = 1.0 / (alpha - beta);
         let mut v = vec![1.0; p - k];
@@ -123,6 +124,67 @@ pub fn householder_qr(a: MatRef<'_, f64>) -> (Mat<f64>, Mat<f64>) {
         }
     }
     (q, r)
+}
+
+/// The LAPACK Householder vector of `x` (`dlarfg`): returns (τ, v) with v₀ = 1 such that
+/// (I − τ v vᵀ) x = β e₁, β = −sign(x₀)‖x‖ (τ = 0 when x is already a multiple of e₁).
+fn householder(x: &[f64]) -> (f64, Vec<f64>) {
+    let alpha = x[0];
+    let xnorm = x[1..].iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut v = vec![0.0; x.len()];
+    v[0] = 1.0;
+    if xnorm == 0.0 {
+        return (0.0, v);
+    }
+    let beta = if alpha >= 0.0 { -alpha.hypot(xnorm) } else { alpha.hypot(xnorm) };
+    let tau = (beta - alpha) / beta;
+    for i in 1..x.len() {
+        v[i] = x[i] / (alpha - beta);
+    }
+    (tau, v)
+}
+
+/// Orthonormal basis (n×(n−p)) of the null space of a full-row-rank p×n matrix, p < n, equal to
+/// the one LAPACK's full SVD returns: the trailing columns of P = G₁⋯G_p, where G_i are the right
+/// Householder reflectors of the reduction to lower bidiagonal form (`dgebrd` with m < n,
+/// interleaved with the left reflectors H_i). Reproduces the signs of the thesis's printed
+/// canonical forms (which came from MATLAB) without depending on an SVD implementation.
+pub fn lapack_null_space(l: MatRef<'_, f64>) -> Mat<f64> {
+    let (p, n) = (l.nrows(), l.ncols());
+    let mut a = l.to_owned();
+    let mut pm = Mat::<f64>::identity(n, n);
+    for i in 0..p.min(n) {
+        let x: Vec<f64> = (i..n).map(|j| a[(i, j)]).collect();
+        let (tau, v) = householder(&x);
+        if tau != 0.0 {
+            // A[i.., i..] ← A[i.., i..](I − τ v vᵀ); P[:, i..] ← P[:, i..](I − τ v vᵀ).
+            for r in i..p {
+                let dot: f64 = (i..n).map(|j| a[(r, j)] * v[j - i]).sum();
+                for j in i..n {
+                    a[(r, j)] -= tau * dot * v[j - i];
+                }
+            }
+            for r in 0..n {
+                let dot: f64 = (i..n).map(|j| pm[(r, j)] * v[j - i]).sum();
+                for j in i..n {
+                    pm[(r, j)] -= tau * dot * v[j - i];
+                }
+            }
+        }
+        if i + 1 < p {
+            let x: Vec<f64> = (i + 1..p).map(|r| a[(r, i)]).collect();
+            let (tau, v) = householder(&x);
+            if tau != 0.0 {
+                for j in i..n {
+                    let dot: f64 = (i + 1..p).map(|r| a[(r, j)] * v[r - i - 1]).sum();
+                    for r in i + 1..p {
+                        a[(r, j)] -= tau * dot * v[r - i - 1];
+                    }
+                }
+            }
+        }
+    }
+    pm.as_ref().subcols(p, n - p).to_owned()
 }
 
 fn flipud(m: MatRef<'_, f64>) -> Mat<f64> {
@@ -172,22 +234,8 @@ impl CanonicalForm {
     pub fn compute(g: MatRef<'_, f64>, h: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Result<Self> {
         let (n, m, p) = (g.nrows(), h.ncols(), c.nrows());
         let l = fictitious_output(g, h, c)?;
-        // 1. null(L), deterministic signs.
-        let (_, _, v) = svd_full(l.as_ref())?;
-        let mut nc = v.as_ref().subcols(p, n - p).to_owned();
-        for j in 0..nc.ncols() {
-            let mut imax = 0;
-            for i in 0..n {
-                if nc[(i, j)].abs() > nc[(imax, j)].abs() {
-                    imax = i;
-                }
-            }
-            if nc[(imax, j)] > 0.0 {
-                for i in 0..n {
-                    nc[(i, j)] = -nc[(i, j)];
-                }
-            }
-        }
+        // 1. null(L) in LAPACK's basis.
+        let nc = lapack_null_space(l.as_ref());
         // 2. full QR of L H.
         let lh = &l * h;
         let (q, _r) = householder_qr(lh.as_ref());
@@ -349,6 +397,32 @@ mod tests {
         assert!(max_abs_diff(f.t.as_ref(), t.as_ref()) < 2e-4, "{:?}", f.t);
         assert!(max_abs_diff(f.h2.as_ref(), h2.as_ref()) < 2e-4, "{:?}", f.h2);
         assert!(f.residuals.max() < 1e-12);
+    }
+
+    #[test]
+    fn hirm_mach_08_canonical_form_as_printed_in_section_4_4_1() {
+        // §4.4.1 physical data → the printed canonical Ḡ, H2, C̄ and T (4 decimals).
+        let g = mat(&[&[0.9619, 0.0238, 0.0], &[-0.1374, 0.9730, 0.0], &[-0.0017, 0.0247, 1.0]]);
+        let h = mat(&[&[-0.0143], &[-0.5528], &[-0.0069]]);
+        let c = mat(&[&[-1.0, 0.0, 1.0], &[0.0, 1.0, 0.0]]);
+        let f = CanonicalForm::compute(g.as_ref(), h.as_ref(), c.as_ref()).unwrap();
+        let gbar = mat(&[&[0.9798, 0.0149, 0.0336], &[0.0248, 0.9823, 0.0005], &[-0.0989, 0.0704, 0.9728]]);
+        let cbar = mat(&[&[0.0261, 0.9812, -0.0129], &[-0.0986, 0.0839, 0.9727]]);
+        let t = mat(&[&[0.9999, -0.0137], &[0.0137, 0.9999]]);
+        // Rounding of the printed physical data moves the canonical entries by up to ~3e-4.
+        assert!(max_abs_diff(f.g_bar.as_ref(), gbar.as_ref()) < 5e-4, "{:?}", f.g_bar);
+        assert!(max_abs_diff(f.c_bar.as_ref(), cbar.as_ref()) < 5e-4, "{:?}", f.c_bar);
+        assert!(max_abs_diff(f.t.as_ref(), t.as_ref()) < 5e-4, "{:?}", f.t);
+        assert!((f.h2[(0, 0)] + 0.5683).abs() < 5e-4);
+    }
+
+    #[test]
+    fn lapack_null_space_is_orthonormal_and_annihilated() {
+        let l = mat(&[&[1.0, 2.0, 3.0, 4.0], &[0.5, -1.0, 2.0, 0.0]]);
+        let nc = lapack_null_space(l.as_ref());
+        assert_eq!(nc.ncols(), 2);
+        assert!(max_abs((&l * &nc).as_ref()) < 1e-14);
+        assert!(max_abs_diff((nc.transpose() * &nc).as_ref(), Mat::<f64>::identity(2, 2).as_ref()) < 1e-14);
     }
 
     #[test]
