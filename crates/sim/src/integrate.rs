@@ -423,7 +423,7 @@ impl Dopri5 {
 mod tests {
     use super::*;
 
-    /// ẋ = A x with A = [[0, 1], [−1, 0]] (harmonic oscillator), x(t) = (cos t, −sin t) from (1, 0).
+    /// ẋ = A x with A = `[[0, 1], [−1, 0]]` (harmonic oscillator), x(t) = (cos t, −sin t) from (1, 0).
     fn osc(_t: f64, x: &[f64], dx: &mut [f64]) {
         dx[0] = x[1];
         dx[1] = -x[0];

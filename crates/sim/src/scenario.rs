@@ -22,7 +22,7 @@
 //! | `reference.units` | `"rad"` (default) or `"deg"`: degree values (and deg/s slopes) are converted to rad |
 //! | `reference.prefilter` | `{ time_constant = s, rate_limit = units/s }`: command shaping before the controller |
 //! | `disturbance.sine` | `{ amplitude = a, omega = ω, phase = 0 }`: ξ(k) = a sin(ω kτ + φ) |
-//! | `disturbance.random` | `{ bound = b, seed = 0 }`: uniform in [−b, b], seeded |
+//! | `disturbance.random` | `{ bound = b, seed = 0 }`: uniform in \[−b, b\], seeded |
 //! | `disturbance.constant` | `[{ value = v, on = t₁, off = t₂ }, …]`: constant on [t₁, t₂) |
 //! | `noise` | `{ std = σ, seed = 0, distribution = "gaussian" \| "uniform" }` on the measured outputs |
 //! | `actuator` | `{ limit = ±l }` or `{ min = …, max = … }`, and `rate = units/s` (overrides the model's) |

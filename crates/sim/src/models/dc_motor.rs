@@ -3,11 +3,11 @@
 //! shaft.
 //!
 //! # Identified model
-//! [`identified`]: states position θ [rad], "velocity" [identified units] and armature current
-//! i [A]; input armature voltage [V]; output θ; τ = 0.03 s (as printed in §5.5.2).
+//! [`identified`]: states position θ \[rad\], "velocity" \[identified units\] and armature current
+//! i \[A\]; input armature voltage \[V\]; output θ; τ = 0.03 s (as printed in §5.5.2).
 //!
 //! # Continuous model
-//! [`DcMotor`]: states `(θ [rad], ω [rad/s], i [A])`, input armature voltage `v` [V], output θ:
+//! [`DcMotor`]: states `(θ [rad], ω [rad/s], i [A])`, input armature voltage `v` \[V\], output θ:
 //!
 //! ```text
 //! θ̇ = ω
@@ -70,25 +70,25 @@ pub fn identified() -> StateSpace {
 /// Physical parameters of [`DcMotor`] (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DcMotorParams {
-    /// Armature resistance R [Ω].
+    /// Armature resistance R \[Ω\].
     pub r: f64,
-    /// Armature inductance L [H].
+    /// Armature inductance L \[H\].
     pub l: f64,
-    /// Torque constant = back-emf constant K [N·m/A = V·s/rad].
+    /// Torque constant = back-emf constant K \[N·m/A = V·s/rad\].
     pub k: f64,
-    /// Rotor + load inertia J [kg·m²].
+    /// Rotor + load inertia J \[kg·m²\].
     pub j: f64,
-    /// Viscous friction b [N·m·s/rad].
+    /// Viscous friction b \[N·m·s/rad\].
     pub b: f64,
-    /// Coulomb friction torque T_c [N·m] (0 = none).
+    /// Coulomb friction torque T_c \[N·m\] (0 = none).
     pub coulomb: f64,
-    /// Static (break-away) friction torque T_s ≥ T_c [N·m].
+    /// Static (break-away) friction torque T_s ≥ T_c \[N·m\].
     pub stiction: f64,
-    /// Stribeck velocity v_s [rad/s].
+    /// Stribeck velocity v_s \[rad/s\].
     pub stribeck_velocity: f64,
-    /// Half-width ω_s of the Karnopp stick band [rad/s].
+    /// Half-width ω_s of the Karnopp stick band \[rad/s\].
     pub stick_band: f64,
-    /// Armature voltage saturation ±v_max [V] (`None` = unlimited).
+    /// Armature voltage saturation ±v_max \[V\] (`None` = unlimited).
     pub v_max: Option<f64>,
 }
 
@@ -123,9 +123,9 @@ impl DcMotorParams {
 /// eddy-current drag `−viscous·ω`, engaged over `[on, off)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LoadTorque {
-    /// Constant torque [N·m] (applied as −torque).
+    /// Constant torque \[N·m\] (applied as −torque).
     pub torque: f64,
-    /// Drag coefficient [N·m·s/rad].
+    /// Drag coefficient \[N·m·s/rad\].
     pub viscous: f64,
     /// Engage time (s).
     pub on: f64,
@@ -137,11 +137,11 @@ pub struct LoadTorque {
 /// `T_hold = −stiffness (θ − angle) − damping ω`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShaftHold {
-    /// Holding angle θ_h [rad].
+    /// Holding angle θ_h \[rad\].
     pub angle: f64,
-    /// Stiffness k_h [N·m/rad].
+    /// Stiffness k_h \[N·m/rad\].
     pub stiffness: f64,
-    /// Damping c_h [N·m·s/rad].
+    /// Damping c_h \[N·m·s/rad\].
     pub damping: f64,
     /// Time the hand grabs the shaft (s).
     pub on: f64,

@@ -3,7 +3,7 @@
 //!
 //! * [`continuous`]: (2.2.30), states `(β [rad], r [rad/s], p [rad/s], φ [rad])` — sideslip, yaw
 //!   rate, roll rate, roll angle — with C = I₄. The inputs are not named in §2.2.3; from the
-//!   columns of B they act as aileron (mainly on p) and rudder (mainly on r) deflections [rad].
+//!   columns of B they act as aileron (mainly on p) and rudder (mainly on r) deflections \[rad\].
 //!   Errata: the printed A does not reproduce the printed A₁₁ of (2.2.31) (its (1,1) entry
 //!   behaves like −0.1890, not −0.2110); this module keeps A as printed.
 //! * [`discrete`]: §3.4, τ = 0.1 s, states "sideslip angle, roll rate, yaw rate and roll angle",

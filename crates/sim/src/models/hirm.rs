@@ -2,11 +2,11 @@
 //! thesis (the nonlinear HIRM data are not public).
 //!
 //! States `(α [rad], q [rad/s], θ [rad])` — angle of attack, pitch rate, pitch angle; input the
-//! symmetric tailplane / elevator deflection [rad].
+//! symmetric tailplane / elevator deflection \[rad\].
 //!
 //! * [`mach08_discrete`]: §4.4.1, Mach 0.8 at 5 000 ft, discretised at τ = 0.025 s, outputs flight
-//!   path angle `γ = θ − α` [rad] and pitch rate q [rad/s].
-//! * [`mach03_continuous`]: §7.3, Mach 0.3 at 5 000 ft, continuous (A, B), output θ [rad];
+//!   path angle `γ = θ − α` \[rad\] and pitch rate q \[rad/s\].
+//! * [`mach03_continuous`]: §7.3, Mach 0.3 at 5 000 ft, continuous (A, B), output θ \[rad\];
 //!   [`mach03_discrete`] is its exact ZOH discretisation at τ = 0.025 s, and
 //!   [`mach03_discrete_printed`] the 4-decimal matrices printed in §7.3 (for comparison).
 
@@ -29,7 +29,7 @@ pub fn mach08_discrete() -> StateSpace {
     named(StateSpace::discrete(g, h, c, TS).expect("printed data"), &["gamma [rad]", "q [rad/s]"])
 }
 
-/// §7.3: the continuous Mach 0.3 model (A, B, C = [0 0 1]).
+/// §7.3: the continuous Mach 0.3 model (A, B, C = \[0 0 1\]).
 pub fn mach03_continuous() -> StateSpace {
     let a = mat(&[&[-0.5430, 0.9826, 0.0], &[-1.0674, -0.4144, 0.0], &[0.0, 1.0, 0.0]]);
     let b = mat(&[&[-0.1114], &[-3.2599], &[0.0]]);

@@ -7,7 +7,7 @@
 //! ```
 //!
 //! States `(x [m], y [m], θ [rad], ẋ [m/s], ẏ [m/s], θ̇ [rad/s])`; inputs `u₁` roll acceleration
-//! [rad/s²] and `u₂` thrust acceleration [m/s²] (thrust per unit mass); outputs `(x, y)` [m];
+//! \[rad/s²\] and `u₂` thrust acceleration \[m/s²\] (thrust per unit mass); outputs `(x, y)` \[m\];
 //! `g = 9.81 m/s²`; ε is the rolling-moment/lateral-acceleration coupling (the thesis designs at
 //! ε = 0.9 and tests 0.5 and 0.25).
 //!
