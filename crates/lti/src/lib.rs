@@ -22,6 +22,7 @@ pub mod error;
 pub mod expm;
 pub mod linalg;
 pub mod mateqn;
+pub mod place;
 pub mod statespace;
 pub mod zeros;
 
