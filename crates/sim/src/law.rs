@@ -314,6 +314,58 @@ pub fn lyapunov_continuous(phi: MatRef<'_, f64>) -> Result<Mat<f64>> {
     Ok(p)
 }
 
+/// A sliding surface for the continuous plant (A, B) by the regular form of §2.2.1: an orthogonal
+/// T with `T B = [0; B₂]` (from the SVD of B: the last m rows of T span range B), the partition
+/// `T A Tᵀ = [A₁₁ A₁₂; A₂₁ A₂₂]`, and `S = [K I] T` with `K = A₁₂⁻¹ (A₁₁ − diag(poles))`, so that
+/// the sliding motion (2.2.15) `ẋ₁ = (A₁₁ − A₁₂K) x₁` has the given real poles.
+///
+/// This explicit solution needs A₁₂ square and invertible (n − m = m, e.g. the DH-Beaver of
+/// §2.2.3); other shapes need a pole-placement design of K for the pair (A₁₁, A₁₂).
+///
+/// Returns `(S, T)`.
+///
+/// # Errors
+/// Shapes (n ≠ 2m or `poles.len() ≠ m`), B not of full column rank, A₁₂ singular.
+pub fn regular_form_surface(a: MatRef<'_, f64>, b: MatRef<'_, f64>, poles: &[f64]) -> Result<(Mat<f64>, Mat<f64>)> {
+    let n = a.nrows();
+    check_shape("A", a, n, n, "n×n")?;
+    let m = b.ncols();
+    check_shape("B", b, n, m, "n×m")?;
+    if n != 2 * m || poles.len() != m {
+        return Err(SimError::InvalidArgument {
+            name: "regular_form_surface".into(),
+            reason: format!(
+                "the explicit K = A₁₂⁻¹(A₁₁ − diag(poles)) needs n = 2m and m poles; got n = {n}, m = {m}, {} poles",
+                poles.len()
+            ),
+        });
+    }
+    let (u, sv, _) = odsmc_lti::linalg::svd_full(b)?;
+    if sv.last().copied().unwrap_or(0.0) <= n as f64 * f64::EPSILON * sv[0] {
+        return Err(SimError::InvalidArgument {
+            name: "B".into(),
+            reason: "must have full column rank for the regular form (2.2.5)".into(),
+        });
+    }
+    // T = [U₂ᵀ; U₁ᵀ], U₁ = the first m left singular vectors (range of B).
+    let t = Mat::from_fn(n, n, |i, j| if i < n - m { u[(j, i + m)] } else { u[(j, i - (n - m))] });
+    let ah = &t * a * t.transpose();
+    let a11 = ah.as_ref().submatrix(0, 0, n - m, n - m).to_owned();
+    let a12 = ah.as_ref().submatrix(0, n - m, n - m, m).to_owned();
+    let target = Mat::from_fn(m, m, |i, j| if i == j { poles[i] } else { 0.0 });
+    let k = solve("A₁₂", a12.as_ref(), (&a11 - &target).as_ref(), "K = A₁₂⁻¹(A₁₁ − diag(poles)) needs A₁₂ invertible")?;
+    let ki = Mat::from_fn(m, n, |i, j| {
+        if j < n - m {
+            k[(i, j)]
+        } else if j - (n - m) == i {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    Ok((&ki * &t, t))
+}
+
 /// The continuous-time unit-vector sliding mode controller of §2.2.2, (2.2.25)–(2.2.27) with the
 /// smoothing (2.2.38):
 ///

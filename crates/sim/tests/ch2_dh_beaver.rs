@@ -1,43 +1,30 @@
 //! §2.2.3 / §2.3: the continuous unit-vector SMC on the DH-Beaver (2.2.30), run continuously
 //! (fast sampling) and with sample-and-hold at 0.1, 0.25 and 0.3 s (Figs 2.2.1–2.2.4, 2.3.3–2.3.6).
 //!
-//! The surface comes from our own regular-form design (errata: the printed A of (2.2.30) does
-//! not reproduce the printed A₁₁, so the printed S is not used for the physics checks):
-//! T orthogonal from the SVD of B with `T B = [0; B₂]`, `K = A₁₂⁻¹ (A₁₁ − diag(−1, −2))` so that
-//! `σ(A₁₁ − A₁₂K) = {−1, −2}`, `S = [K I] T`.
+//! The surface comes from our own regular-form design, `law::regular_form_surface` (errata: the
+//! printed A of (2.2.30) does not reproduce the printed A₁₁, so the printed S is not used for
+//! the physics checks): T orthogonal from the SVD of B with `T B = [0; B₂]`,
+//! `K = A₁₂⁻¹ (A₁₁ − diag(−1, −2))` so that `σ(A₁₁ − A₁₂K) = {−1, −2}`, `S = [K I] T`.
 
 use faer::Mat;
-use odsmc_lti::linalg::{eigenvalues, inverse, match_distance, svd_full};
-use odsmc_sim::law::{StateLayout, UnitVectorSmc};
+use odsmc_lti::linalg::{eigenvalues, inverse, match_distance};
+use odsmc_sim::law::{StateLayout, UnitVectorSmc, regular_form_surface};
 use odsmc_sim::models::dh_beaver;
 use odsmc_sim::{Integrator, Plant, SimOptions, Trajectory, simulate};
 
 fn beaver_data() -> (Mat<f64>, Mat<f64>) {
     let sys = dh_beaver::continuous();
-    let (a, b) = (sys.a().to_owned(), sys.b().to_owned());
-    let (u, _, _) = svd_full(b.as_ref()).unwrap();
-    // T = [U₂ᵀ; U₁ᵀ] (U₁: range of B) ⇒ T B = [0; Σ Vᵀ].
-    let t = Mat::from_fn(4, 4, |i, j| if i < 2 { u[(j, i + 2)] } else { u[(j, i - 2)] });
-    let ah = &t * &a * t.transpose();
-    let tb = &t * &b;
-    assert!(tb.as_ref().submatrix(0, 0, 2, 2).norm_max() < 1e-14);
-    let a11 = ah.as_ref().submatrix(0, 0, 2, 2).to_owned();
-    let a12 = ah.as_ref().submatrix(0, 2, 2, 2).to_owned();
-    let target = Mat::from_fn(2, 2, |i, j| if i == j { -(i as f64) - 1.0 } else { 0.0 });
-    let k = inverse("A12", a12.as_ref(), "test").unwrap() * (&a11 - &target);
-    let ki = Mat::from_fn(2, 4, |i, j| {
-        if j < 2 {
-            k[(i, j)]
-        } else if j - 2 == i {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    let s = &ki * &t;
-    // Sliding poles {−1, −2}.
-    let ev = eigenvalues((&a11 - &a12 * &k).as_ref()).unwrap();
-    assert!(match_distance(&ev, &[faer::c64::new(-1.0, 0.0), faer::c64::new(-2.0, 0.0)]) < 1e-12);
+    let (s, t) = regular_form_surface(sys.a(), sys.b(), &[-1.0, -2.0]).unwrap();
+    // Checks of the construction: T orthogonal, T B = [0; B₂], sliding poles {−1, −2} (the
+    // eigenvalues of the projected dynamics (I − B(SB)⁻¹S)A other than the m zeros).
+    let tt = &t * t.transpose();
+    assert!((&tt - Mat::<f64>::identity(4, 4)).norm_max() < 1e-14);
+    assert!((&t * sys.b()).as_ref().submatrix(0, 0, 2, 2).norm_max() < 1e-14);
+    let sb = &s * sys.b();
+    let proj = Mat::<f64>::identity(4, 4) - sys.b() * inverse("SB", sb.as_ref(), "test").unwrap() * &s;
+    let ev = eigenvalues((&proj * sys.a()).as_ref()).unwrap();
+    let nonzero: Vec<_> = ev.iter().filter(|z| z.norm() > 1e-9).copied().collect();
+    assert!(match_distance(&nonzero, &[faer::c64::new(-1.0, 0.0), faer::c64::new(-2.0, 0.0)]) < 1e-12, "{ev:?}");
     (s, dh_beaver::csmc_example().phi)
 }
 
