@@ -10,7 +10,7 @@ use crate::dynamic::{DynamicDesign, GainChoice, design_dynamic};
 use crate::error::{DesignError, Result};
 use crate::integral::design_integral;
 use crate::robustness::{self, Normalisation, Robustness};
-use crate::static_odsmc::{Coordinates, SurfaceDesign, check_spectrum, design_surface};
+use crate::static_odsmc::{Coordinates, SurfaceDesign, check_spectrum_with_slack, design_surface};
 use crate::surface::SurfaceChoice;
 use crate::tracking::{SurfaceGains, TrackingDesign, design_tracking};
 use odsmc_lti::linalg::eigenvalues;
@@ -166,8 +166,10 @@ pub struct Design {
     pub system: DesignSystem,
     /// Method-specific data.
     pub details: Details,
-    /// The robustness analysis, if requested.
+    /// The robustness analysis, if requested and successful.
     pub robustness: Option<Robustness>,
+    /// Why the requested robustness analysis failed (the design itself is still valid).
+    pub robustness_error: Option<String>,
     /// Tracking data for integral methods.
     pub tracking: Option<TrackingData>,
     /// Ultimate-boundedness layer max‖S H ξ‖ for the requested bound on ‖ξ‖ (§5.4).
@@ -191,6 +193,15 @@ fn plant_system(plant: &StateSpace) -> DesignSystem {
         h_r: Mat::zeros(n, 0),
         state_names: names("x", &plant.state_names, n),
         output_names: names("y", &plant.output_names, p),
+    }
+}
+
+/// Splits an optional robustness result into the bound and the reason it failed.
+fn split(r: Option<Result<Robustness>>) -> (Option<Robustness>, Option<String>) {
+    match r {
+        None => (None, None),
+        Some(Ok(b)) => (Some(b), None),
+        Some(Err(e)) => (None, Some(e.to_string())),
     }
 }
 
@@ -245,12 +256,14 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
             };
             warnings.extend(surface.warnings.iter().cloned());
             let (acl, _) = controller.closed_loop(plant)?;
-            let closed_loop_poles =
-                check_spectrum("closed-loop poles of plant + controller", acl.as_ref(), &surface.closed_loop_poles)?;
-            let robustness = match req.robustness {
-                Some(norm) => Some(robustness::static_bound(&surface, &system, norm)?),
-                None => None,
-            };
+            let closed_loop_poles = check_spectrum_with_slack(
+                "closed-loop poles of plant + controller",
+                acl.as_ref(),
+                &surface.closed_loop_poles,
+                if surface.form.as_given { surface.form.residuals.max() } else { 0.0 },
+            )?;
+            let robustness = req.robustness.map(|norm| robustness::static_bound(&surface, &system, norm));
+            let (robustness, robustness_error) = split(robustness);
             let f = match &robustness {
                 Some(r) => &r.f2 * &surface.k_i_t,
                 None => surface.k_i_t.clone(),
@@ -266,6 +279,7 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
                 f,
                 system,
                 robustness,
+                robustness_error,
                 tracking,
                 boundary_layer: None,
                 fictitious_zeros: Some(surface.fictitious_zeros.clone()),
@@ -281,10 +295,8 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
                 .ok_or_else(|| missing("Gamma", "method = \"dynamic\" needs `Gamma` or `gamma_poles`"))?;
             let d = design_dynamic(plant, fc, gamma, req.coordinates)?;
             warnings.extend(d.warnings.iter().cloned());
-            let robustness = match req.robustness {
-                Some(_) => Some(robustness::dynamic_bound(&d)?),
-                None => None,
-            };
+            let robustness = req.robustness.map(|_| robustness::dynamic_bound(&d));
+            let (robustness, robustness_error) = split(robustness);
             let f = match &robustness {
                 Some(r) => &r.f2 * &d.f_unit,
                 None => d.f_unit.clone(),
@@ -302,6 +314,7 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
                 f,
                 system: plant_system(plant),
                 robustness,
+                robustness_error,
                 tracking: None,
                 boundary_layer: None,
                 fictitious_zeros: None,
@@ -320,10 +333,8 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
             let sr = req.sr.clone().unwrap_or_else(|| Mat::zeros(m, m));
             let d = design_tracking(plant, omega, gains, &sr, req.coordinates)?;
             warnings.extend(d.warnings.iter().cloned());
-            let robustness = match req.robustness {
-                Some(_) => Some(robustness::tracking_bound(&d)?),
-                None => None,
-            };
+            let robustness = req.robustness.map(|_| robustness::tracking_bound(&d));
+            let (robustness, robustness_error) = split(robustness);
             let f = match &robustness {
                 Some(r) => &r.f2 * &d.f_unit,
                 None => d.f_unit.clone(),
@@ -347,6 +358,7 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
                 f,
                 system: plant_system(plant),
                 robustness,
+                robustness_error,
                 tracking: Some(tracking),
                 boundary_layer: None,
                 fictitious_zeros: None,
@@ -356,6 +368,9 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
         }
     };
     let mut design = design;
+    if let Some(e) = &design.robustness_error {
+        warnings.push(format!("no robustness bound: {e}"));
+    }
     if let Some(r) = &design.robustness {
         warnings.extend(r.warnings.iter().cloned());
         if let Some(xi) = req.xi_bound {

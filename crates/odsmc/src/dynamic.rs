@@ -22,7 +22,7 @@
 
 use crate::canonical::CanonicalForm;
 use crate::error::{DesignError, Result, fmt_c};
-use crate::static_odsmc::{Coordinates, check_spectrum};
+use crate::static_odsmc::{Coordinates, check_spectrum_with_slack};
 use crate::surface::check_conjugate_closed;
 use odsmc_lti::analysis::is_observable;
 use odsmc_lti::linalg::{eigenvalues, hstack, inverse, rcond, spectral_radius};
@@ -48,9 +48,7 @@ pub(crate) fn state_feedback(key: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>, 
         });
     }
     if b.nrows() == b.ncols() && poles.iter().all(|z| z.im == 0.0) && rcond(b)? > 1e-12 {
-        let d = Mat::from_fn(a.nrows(), a.nrows(), |i, j| if i == j { poles[i].re } else { 0.0 });
-        let binv = inverse("B", b, "square input matrix")?;
-        return Ok(binv * (a.to_owned() - d));
+        return Ok(odsmc_lti::place::place_diagonal(a, b, poles)?.k);
     }
     Ok(odsmc_lti::place::place(a, b, poles)?.k)
 }
@@ -250,16 +248,18 @@ pub fn design_dynamic(
     expected.extend(gamma_poles.iter().copied());
     expected.extend(std::iter::repeat_n(c64::new(0.0, 0.0), m));
     let (acl, _) = controller.closed_loop(plant)?;
-    let closed_loop_poles = check_spectrum(
+    let closed_loop_poles = check_spectrum_with_slack(
         "closed-loop poles = σ(G11 − G12Fc) ∪ σ(G11 − ΓC1) ∪ {0}^m (Prop. 4.3.1)",
         acl.as_ref(),
         &expected,
+        if form.as_given { form.residuals.max() } else { 0.0 },
     )?;
     let aug_gc = &aug_g + &aug_h * &gain * &aug_c;
     let t_inv = inverse("T̃", t_tilde.as_ref(), "(4.3.18)")?;
     let check = &t_tilde * &aug_gc * &t_inv;
     let resid = odsmc_lti::linalg::max_abs_diff(check.as_ref(), g_tilde_c.as_ref());
-    if resid > 1e-8 * (1.0 + odsmc_lti::linalg::frobenius(aug_gc.as_ref())) {
+    let slack = if form.as_given { form.residuals.max() } else { 0.0 };
+    if resid > (1e-8 + 10.0 * slack) * (1.0 + odsmc_lti::linalg::frobenius(aug_gc.as_ref())) {
         return Err(DesignError::Verification {
             what: "G̃c of (4.3.21)".into(),
             detail: format!("residual {resid:.3e}"),

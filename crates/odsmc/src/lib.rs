@@ -4,15 +4,15 @@
 
 pub mod auto;
 pub mod canonical;
-// pending: pub mod design;
-// pending: pub mod dynamic;
+pub mod design;
+pub mod dynamic;
 pub mod error;
 pub mod existence;
-// pending: pub mod integral;
-// pending: pub mod robustness;
-// pending: pub mod static_odsmc;
+pub mod integral;
+pub mod robustness;
+pub mod static_odsmc;
 pub mod surface;
-// pending: pub mod tracking;
+pub mod tracking;
 
 pub use error::{DesignError, Result};
 pub use odsmc_lmi as lmi;

@@ -29,7 +29,7 @@
 use crate::design::DesignSystem;
 use crate::error::{DesignError, Result};
 use crate::static_odsmc::SurfaceDesign;
-use odsmc_lmi::{Expr, Problem, Status, Var};
+use odsmc_lmi::{Expr, LinearFunction, LmiError, Problem, Settings, Status};
 use odsmc_lti::linalg::{blkdiag, frobenius, inverse, max_abs_diff, max_eig_sym, min_eig_sym, solve, sym_part};
 use odsmc_lti::mateqn::dare_cheap;
 use odsmc_lti::{Mat, MatRef};
@@ -70,8 +70,14 @@ pub struct Robustness {
     pub rho1: f64,
     /// Where Q ⪰ I was imposed (static designs) — for dynamic designs this is `Original`.
     pub normalisation: Normalisation,
-    /// All a-posteriori checks passed.
+    /// The reported μ is certified by the returned P̃: Q̃ ≻ 0 and the constraints hold exactly for
+    /// this μ when re-evaluated in f64 (always `true` for a returned bound; a failed
+    /// certification is an error).
     pub verified: bool,
+    /// The solver's optimum was confirmed (Clarabel solved, the point passed the LMI layer's
+    /// checks and its μ agrees with the certified one to 1e-4). When `false`, μ is a certified
+    /// upper bound on the optimal μ, i.e. ρ₁ is a valid but possibly conservative bound.
+    pub optimal: bool,
     /// What the cone-bounded state z is, e.g. `"x = col(x_r, x_p), the augmented state"`.
     pub bounded_state: String,
     /// P̃1.
@@ -108,6 +114,7 @@ struct BoundProblem<'a> {
 
 struct BoundSolution {
     mu: f64,
+    optimal: bool,
     p1: Mat<f64>,
     p2: Mat<f64>,
     min_eig_norm: f64,
@@ -115,40 +122,69 @@ struct BoundSolution {
 }
 
 fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
-    let err = |detail: String| DesignError::Robustness { section: bp.section.into(), detail };
+    let err = |e: LmiError| DesignError::Robustness { section: bp.section.into(), detail: e.to_string() };
     let na = bp.g_tilde_c.nrows();
     let m = na - bp.n1;
     let mut prob = Problem::new();
-    let p1 = prob.sym("P1", bp.n1).map_err(|e| err(e.to_string()))?;
-    let p2 = prob.sym("P2", m).map_err(|e| err(e.to_string()))?;
-    let mu = prob.scalar("mu").map_err(|e| err(e.to_string()))?;
-    let ptilde = Expr::block_diag(&[Expr::from(&p1), Expr::from(&p2)]).map_err(|e| err(e.to_string()))?;
+    let p1 = prob.sym("P̃1", bp.n1).map_err(err)?;
+    let p2 = prob.sym("P̃2", m).map_err(err)?;
+    let mu = prob.scalar("μ").map_err(err)?;
+    let ptilde = Expr::block_diag(&[Expr::from(&p1), Expr::from(&p2)]).map_err(err)?;
     let gc = bp.g_tilde_c.to_owned();
-    let q = ptilde.minus(&ptilde.congruence(&gc).map_err(|e| err(e.to_string()))?).map_err(|e| err(e.to_string()))?;
-    let rq = q.congruence(&bp.r.to_owned()).map_err(|e| err(e.to_string()))?;
+    let q = ptilde.minus(&ptilde.congruence(&gc).map_err(err)?).map_err(err)?;
+    let rq = q.congruence(&bp.r.to_owned()).map_err(err)?;
     let ntn = bp.nsel.transpose() * bp.nsel;
-    let c1 = rq.minus(&Expr::constant(&ntn)).map_err(|e| err(e.to_string()))?;
-    prob.psd("normalisation", &c1, 0.0).map_err(|e| err(e.to_string()))?;
-    let h2 = bp.h2.to_owned();
-    let hph = Expr::from(&p2).congruence(&h2).map_err(|e| err(e.to_string()))?;
-    let c2 =
-        Expr::scaled_identity(&mu, m).map_err(|e| err(e.to_string()))?.minus(&hph).map_err(|e| err(e.to_string()))?;
-    prob.psd("H2ᵀP̃2H2 ⪯ μI", &c2, 0.0).map_err(|e| err(e.to_string()))?;
-    prob.pd("P̃1 ≻ 0", &Expr::from(&p1)).map_err(|e| err(e.to_string()))?;
-    prob.pd("P̃2 ≻ 0", &Expr::from(&p2)).map_err(|e| err(e.to_string()))?;
-    prob.minimise_scalar(&mu).map_err(|e| err(e.to_string()))?;
-    let sol = prob.solve(&Default::default()).map_err(|e| err(e.to_string()))?;
-    match sol.status() {
-        Status::Optimal => {}
-        other => return Err(err(format!("the SDP was not solved to a verified optimum: {other:?}"))),
-    }
-    let _: &Var = &mu;
+    let c1 = rq.minus(&Expr::constant(&ntn)).map_err(err)?;
+    prob.psd("normalisation Rᵀ Q̃ R ⪰ NᵀN", &c1, 0.0).map_err(err)?;
+    let hph = Expr::from(&p2).congruence(&bp.h2.to_owned()).map_err(err)?;
+    let c2 = Expr::scaled_identity(&mu, m).map_err(err)?.minus(&hph).map_err(err)?;
+    prob.psd("H2ᵀ P̃2 H2 ⪯ μ I", &c2, 0.0).map_err(err)?;
+    // P̃ ≻ 0 is implied by Q̃ ≻ 0 and the stability of G̃c; a tiny margin keeps it strict.
+    prob.pd("P̃1 ≻ 0", &Expr::from(&p1), 1e-9).map_err(err)?;
+    prob.pd("P̃2 ≻ 0", &Expr::from(&p2), 1e-9).map_err(err)?;
+    prob.minimize(&LinearFunction::scalar(&mu).map_err(err)?).map_err(err)?;
+    let sol = prob.solve(&Settings::default()).map_err(err)?;
+    let note = match &sol.status {
+        Status::Optimal => None,
+        Status::Feasible { reason } => Some(format!(
+            "the LMI solver did not confirm optimality ({reason}); the bound is valid but may be conservative"
+        )),
+        Status::Infeasible => return Err(DesignError::Robustness {
+            section: bp.section.into(),
+            detail:
+                "the LMI is infeasible (certificate verified): no P̃ of the required structure exists for this design"
+                    .into(),
+        }),
+        // The solver's point may miss a constraint by its own tolerance; the bound reported below is
+        // certified from the returned P̃ alone (`certified_mu`), so such a point is still usable.
+        Status::NumericallyUncertain { reason } => Some(format!(
+            "the LMI layer could not verify the solver's point ({reason}); μ is certified from the returned P̃"
+        )),
+        Status::Unbounded => {
+            return Err(DesignError::Robustness {
+                section: bp.section.into(),
+                detail: "the SDP is unbounded, which cannot happen for μ ≥ 0: the data are inconsistent".into(),
+            });
+        }
+    };
+    let value = |v: &odsmc_lmi::Var| -> Result<Mat<f64>> { Ok(sol.value(v).map_err(err)?.clone()) };
+    let (p1v, p2v, muv) = (value(&p1)?, value(&p2)?, value(&mu)?);
+    let min_eig_norm = sol.verification.constraints.first().map_or(f64::NAN, |c| c.min_eigenvalue);
     Ok(BoundSolution {
-        mu: sol.scalar(&mu),
-        p1: sym_part(sol.value(&p1).as_ref()),
-        p2: sym_part(sol.value(&p2).as_ref()),
-        min_eig_norm: sol.min_eigenvalue("normalisation").unwrap_or(f64::NAN),
-        solver: sol.summary(),
+        mu: muv[(0, 0)],
+        optimal: sol.status.is_optimal(),
+        p1: sym_part(p1v.as_ref()),
+        p2: sym_part(p2v.as_ref()),
+        min_eig_norm,
+        solver: format!(
+            "Clarabel {:?}, {} iterations, {} unknowns, {:.1} ms{}{}",
+            sol.info.clarabel_status,
+            sol.info.iterations,
+            sol.info.n_unknowns,
+            1e3 * sol.info.total_time,
+            if sol.info.rescaled { ", rescaled" } else { "" },
+            note.map(|n| format!("; {n}")).unwrap_or_default()
+        ),
     })
 }
 
@@ -184,10 +220,13 @@ fn finish(
     let mut warnings = Vec::new();
     let rel = (mu_cert - sol.mu).abs() / sol.mu.abs().max(f64::MIN_POSITIVE);
     // The solver's μ and the certified μ differ by the solver's feasibility tolerance (~1e-8);
-    // a larger gap means the returned point is not what the solver claims.
-    let verified = rel <= 1e-4;
-    if !verified {
-        warnings.push(format!("robustness: solver μ = {:.6e} but the returned P certifies only μ = {mu_cert:.6e}; the certified value is reported", sol.mu));
+    // a larger gap means the solver did not converge to what it reports.
+    let optimal = sol.optimal && rel <= 1e-4;
+    if !optimal {
+        warnings.push(format!(
+            "robustness: the LMI solver did not confirm an optimum (solver μ = {:.6e}); the reported μ = {mu_cert:.6e} is certified by the returned P and is an upper bound on the optimal μ",
+            sol.mu
+        ));
     }
     let pt = blkdiag(&[sol.p1.as_ref(), sol.p2.as_ref()]);
     let p = sym_part((bp.r.transpose() * &pt * bp.r).as_ref());
@@ -200,7 +239,8 @@ fn finish(
             mu: mu_cert,
             rho1: 1.0 / mu_cert.sqrt(),
             normalisation,
-            verified,
+            verified: true,
+            optimal,
             bounded_state,
             p_tilde1: sol.p1,
             p_tilde2: sol.p2,

@@ -21,9 +21,7 @@ use crate::surface::{
     SurfaceChoice, best_scalar_k, check_conjugate_closed, fmt_intervals, k_from_f, scalar_k_intervals,
 };
 use odsmc_lti::analysis::unobservable_modes;
-use odsmc_lti::linalg::{
-    EPS, eigenvalues, frobenius, hstack, inverse, match_distance, singular_values, spectral_radius,
-};
+use odsmc_lti::linalg::{EPS, eigenvalues, frobenius, hstack, inverse, match_distance, singular_values};
 use odsmc_lti::{Mat, MatRef, c64};
 
 /// Which coordinates the design works in.
@@ -79,10 +77,19 @@ fn max_multiplicity(v: &[c64]) -> usize {
 
 /// Checks that the eigenvalues of `a` are `expected` (Prop. 3.3.1 / 4.3.1 style checks).
 ///
-/// Backward test: every expected λ must make `a − λI` singular to `1e-9·‖a‖_F` (robust for
-/// defective eigenvalues such as the deadbeat {0}^m); forward test: the multisets must match to
-/// `max(1e-6, 10·(ε‖a‖)^{1/k})`, k the largest multiplicity, the accuracy of a k-fold eigenvalue.
+/// Backward test (the decisive one): every expected λ must make `a − λI` singular to
+/// `1e-9·‖a‖_F`, which holds for defective eigenvalues such as the deadbeat {0}^m too. Forward
+/// test (catches a wrong multiset): the sorted lists must match to `max(1e-6, 10³·(ε‖a‖)^{1/k})`,
+/// k the largest multiplicity among the expected values — a k-fold eigenvalue is only determined
+/// to about (ε‖a‖)^{1/k} times the conditioning of its eigenvectors.
 pub fn check_spectrum(what: &str, a: MatRef<'_, f64>, expected: &[c64]) -> Result<Vec<c64>> {
+    check_spectrum_with_slack(what, a, expected, 0.0)
+}
+
+/// [`check_spectrum`] for data that satisfy the structural identities only to a relative residual
+/// `slack` (e.g. a plant given "as-given" in a rounded canonical form): both tolerances grow by
+/// the perturbation that residual can cause (`10·slack` backward, `100·slack^{1/k}` forward).
+pub fn check_spectrum_with_slack(what: &str, a: MatRef<'_, f64>, expected: &[c64], slack: f64) -> Result<Vec<c64>> {
     let got = eigenvalues(a)?;
     let n = a.nrows();
     let norm = frobenius(a).max(1.0);
@@ -95,7 +102,7 @@ pub fn check_spectrum(what: &str, a: MatRef<'_, f64>, expected: &[c64]) -> Resul
             .singular_values()
             .map_err(|e| DesignError::Verification { what: what.into(), detail: format!("{e:?}") })?;
         let smin = s.last().copied().unwrap_or(0.0);
-        if smin > 1e-9 * norm {
+        if smin > (1e-9 + 10.0 * slack) * norm {
             return Err(DesignError::Verification {
                 what: what.into(),
                 detail: format!("expected eigenvalue {} is not an eigenvalue: σ_min(A − λI) = {smin:.3e}", fmt_c(lam)),
@@ -103,7 +110,7 @@ pub fn check_spectrum(what: &str, a: MatRef<'_, f64>, expected: &[c64]) -> Resul
         }
     }
     let k = max_multiplicity(expected).max(1) as i32;
-    let tol = 1e-6_f64.max(10.0 * (EPS * norm).powf(1.0 / k as f64));
+    let tol = 1e-6_f64.max(1e3 * (EPS * norm).powf(1.0 / k as f64)) + 100.0 * slack.powf(1.0 / k as f64);
     let d = match_distance(&got, expected);
     if d > tol {
         return Err(DesignError::Verification {
@@ -201,10 +208,11 @@ pub fn design_surface(
                     ),
                 });
             }
-            let placed = odsmc_lti::place::place_observer(form.g11(), l1.as_ref(), poles)?;
-            k_from_w(&form, placed.l.as_ref())?
+            let w = crate::dynamic::output_injection("sliding_poles", form.g11(), l1.as_ref(), poles)?;
+            k_from_w(&form, w.as_ref())?
         }
         SurfaceChoice::Auto(opts) => crate::auto::search_k(&form, opts)?.k,
+        SurfaceChoice::Default if p == m => Mat::zeros(m, 0), // Remark 3.3.8: no design freedom
         SurfaceChoice::Default => match &k_intervals {
             Some(iv) => {
                 let (k, _) = best_scalar_k(&form, iv)?;
@@ -247,8 +255,13 @@ pub fn design_surface(
     let closed_loop = g.to_owned() + h * &gain * c;
     let mut expected = sliding_poles.clone();
     expected.extend(std::iter::repeat_n(c64::new(0.0, 0.0), m));
-    let closed_loop_poles =
-        check_spectrum("closed-loop poles = eig(G̃11) ∪ {0}^m (Prop. 3.3.1)", closed_loop.as_ref(), &expected)?;
+    let slack = if form.as_given { form.residuals.max() } else { 0.0 };
+    let closed_loop_poles = check_spectrum_with_slack(
+        "closed-loop poles = eig(G̃11) ∪ {0}^m (Prop. 3.3.1)",
+        closed_loop.as_ref(),
+        &expected,
+        slack,
+    )?;
     // Consistency of the x̃-coordinate closed loop with the original one.
     let tt = &t_tilde * &form.t_bar;
     let tt_inv = inverse("T̃T̄", tt.as_ref(), "coordinate change")?;
@@ -258,13 +271,12 @@ pub fn design_surface(
         let s = singular_values(tt.as_ref())?;
         s[0] / s[n - 1]
     };
-    if resid > 1e-8 * cond * frobenius(g).max(1.0) {
+    if resid > (1e-8 * cond + 10.0 * slack) * frobenius(g).max(1.0) {
         return Err(DesignError::Verification {
             what: "G̃c = [[G̃11, G̃12], [0, 0]] (3.3.13)".into(),
             detail: format!("residual {resid:.3e}"),
         });
     }
-    let _ = spectral_radius(form.g11())?;
     Ok(SurfaceDesign {
         form,
         k,

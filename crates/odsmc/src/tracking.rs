@@ -28,7 +28,7 @@
 use crate::canonical::CanonicalForm;
 use crate::dynamic::{GainChoice, output_injection, state_feedback};
 use crate::error::{DesignError, Result, fmt_cs};
-use crate::static_odsmc::{Coordinates, check_spectrum};
+use crate::static_odsmc::{Coordinates, check_spectrum_with_slack};
 use odsmc_lti::analysis::controllability_staircase;
 use odsmc_lti::linalg::{eigenvalues, hstack, inverse, rcond, spectral_radius, vstack};
 use odsmc_lti::{Controller, Mat, StateSpace, c64};
@@ -283,8 +283,12 @@ pub fn design_tracking(
     expected.extend(omega_poles.iter().copied());
     expected.extend(sliding_poles.iter().copied());
     let (acl, _) = controller.closed_loop(plant)?;
-    let closed_loop_poles =
-        check_spectrum("closed-loop poles = {0}^m ∪ σ(G11 − ΩTG21) ∪ σ(G̃m) (§6.3)", acl.as_ref(), &expected)?;
+    let closed_loop_poles = check_spectrum_with_slack(
+        "closed-loop poles = {0}^m ∪ σ(G11 − ΩTG21) ∪ σ(G̃m) (§6.3)",
+        acl.as_ref(),
+        &expected,
+        if form.as_given { form.residuals.max() } else { 0.0 },
+    )?;
     if form.as_given && form.residuals.max() > 1e-10 {
         warnings.push(format!("coordinates = \"as-given\": canonical-form residual {:.2e}", form.residuals.max()));
     }
