@@ -75,3 +75,28 @@ fn comparison_figure_of_two_runs() {
     render(&fig, &p).unwrap();
     assert!(std::fs::metadata(&p).unwrap().len() > 5_000);
 }
+
+#[test]
+fn sampled_smc_figure_with_dense_states() {
+    // The Beaver CSMC of §2.3 sampled at 0.25 s: stairs for u, dense intersample states.
+    use odsmc_sim::law::{UnitVectorSmc, regular_form_surface};
+    use odsmc_sim::models::dh_beaver;
+    let sys = dh_beaver::continuous();
+    let (s, _) = regular_form_surface(sys.a(), sys.b(), &[-1.0, -2.0]).unwrap();
+    let ex = dh_beaver::csmc_example();
+    let law = UnitVectorSmc::new(sys.a(), sys.b(), s.as_ref(), ex.phi.as_ref(), ex.rho, 0.0).unwrap();
+    let o = SimOptions {
+        sample_time: 0.25,
+        duration: 10.0,
+        integrator: Integrator::Rk4 { substeps: 25 },
+        dense_points: 25,
+        initial_state: Some(ex.x0.clone()),
+        surface: Some((s, StateLayout::Plant)),
+        ..Default::default()
+    };
+    let tr = simulate(Plant::ContinuousLti(sys), Box::new(law), o).unwrap();
+    let fig = trajectory_figure(&tr, "DH-Beaver unit-vector SMC sampled at 0.25 s");
+    let p = out_dir().join("beaver_025.png");
+    render(&fig, &p).unwrap();
+    assert_eq!(tr.dense.as_ref().unwrap().t.len(), 40 * 25 + 1);
+}
