@@ -10,6 +10,9 @@
 //! | [`analysis`] | controllability/observability (staircase decision, PBH margins), minimality |
 //! | [`controller`] | [`Controller`]: the one LTI controller representation of every design |
 //! | [`linalg`] | ranks, null spaces, eigenvalues, block assembly on faer matrices |
+//! | [`zeros`] | invariant zeros, normal rank, infinite zero structure (Emami-Naeini–Van Dooren) |
+//! | [`place`] | pole placement `A − BK` and observer gains `A − LC` (orthogonal deflation, KNV) |
+//! | [`mateqn`] | Stein equation `dlyap`, Riccati `dare`, cheap-control min-max Riccati (4.2.7) |
 //!
 //! Matrices are `faer::Mat<f64>`. Errors are [`LtiError`], whose messages name the matrix and
 //! the condition that failed.

@@ -78,16 +78,6 @@ fn to_complex(m: MatRef<'_, f64>) -> Mat<c64> {
     Mat::from_fn(m.nrows(), m.ncols(), |i, j| c64::new(m[(i, j)], 0.0))
 }
 
-fn cfrobenius(m: MatRef<'_, c64>) -> f64 {
-    let mut s = 0.0;
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            s += m[(i, j)].norm_sqr();
-        }
-    }
-    s.sqrt()
-}
-
 /// QZ of `(A, I)` with faer's complex Hessenberg-triangular reduction and QZ iteration.
 fn qz_with_identity(a: MatRef<'_, f64>) -> Result<ComplexQz> {
     let n = a.nrows();
@@ -275,21 +265,20 @@ pub fn dlyap(a: MatRef<'_, f64>, q: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let ct = qz.q.adjoint() * to_complex(q) * &qz.q;
     let y = triangular_stein(qz.s.as_ref(), qz.t.as_ref(), ct.as_ref())?;
     let xc = &qz.z * &y * qz.z.adjoint();
+    // For real data X is real; the imaginary part of the computed xc is rounding noise whose size
+    // reflects the conditioning of the equation (a forward error), so it is dropped and only the
+    // residual of the real part is checked.
     let mut x = Mat::from_fn(n, n, |i, j| xc[(i, j)].re);
-    // The imaginary part is rounding noise for real data; a large one means the solve failed.
-    let imag = Mat::from_fn(n, n, |i, j| xc[(i, j)].im);
     if is_symmetric(q) {
         x = sym_part(x.as_ref());
     }
     let res = stein_residual(a, x.as_ref(), q);
     let tol = RESIDUAL_FACTOR * (n as f64) * EPS;
-    let imag_rel = frobenius(imag.as_ref()) / cfrobenius(xc.as_ref()).max(f64::MIN_POSITIVE);
-    if !le(res, tol) || !le(imag_rel, tol) {
+    if !le(res, tol) {
         return Err(LtiError::VerificationFailed {
             what: "Stein equation A X Aᵀ − X + Q = 0".into(),
             detail: format!(
-                "relative residual {res:.3e} (imaginary part {imag_rel:.3e}) exceeds {tol:.3e}; \
-                 the equation is nearly singular (λᵢλⱼ ≈ 1)"
+                "relative residual {res:.3e} exceeds {tol:.3e}; the equation is nearly singular (λᵢλⱼ ≈ 1)"
             ),
         });
     }

@@ -90,6 +90,17 @@ fn stein_residual_and_definiteness_up_to_n_120() {
 }
 
 #[test]
+fn nearly_singular_stein_equation_is_solved_with_a_small_residual() {
+    // λ₁λ₂ = 0.99999·(1/0.99999 + 1e-9) = 1 + 1e-9·0.99999: solvable but with condition ≈ 1e9, so
+    // X is large and only accurate to ≈ 1e9·ε relatively; the residual stays at rounding level.
+    let a = m(&[&[0.99999, 1.0], &[0.0, 1.0 / 0.99999 + 1e-9]]);
+    let q = Mat::<f64>::identity(2, 2);
+    let x = dlyap(a.as_ref(), q.as_ref()).unwrap();
+    assert!(max_abs(x.as_ref()) > 1e8);
+    assert!(stein_res(a.as_ref(), x.as_ref(), q.as_ref()) < 10.0 * 2.0 * EPS);
+}
+
+#[test]
 fn stein_agrees_with_the_series_for_a_jordan_block() {
     // A = [[0.5, 1], [0, 0.5]] (defective): X = Σ Aᵏ Q Aᵀᵏ converges geometrically (rate 0.25·k²).
     let a = m(&[&[0.5, 1.0], &[0.0, 0.5]]);
