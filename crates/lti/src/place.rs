@@ -26,10 +26,13 @@
 //! linear state feedback", Int. J. Control 41(5), 1985, method 0: with `B = U₀Z` (U₀ orthonormal)
 //! and U₁ the orthogonal complement of U₀, the admissible eigenvectors of λⱼ span
 //! `Sⱼ = null(U₁ᵀ(A − λⱼI))`; each sweep replaces every eigenvector by the projection onto Sⱼ of
-//! the unit vector orthogonal to all other eigenvectors, which increases |det X| for unit columns
-//! (a well-conditioned X makes the closed-loop poles insensitive). Complex pairs keep conjugate
-//! eigenvectors; the real closed loop `M = X_r Λ_r X_r⁻¹` uses the real basis (Re x, Im x) and
-//! `K = Z⁻¹U₀ᵀ(A − M)`. The sweeps stop when |det X| changes by less than 10⁻³ relative (as in
+//! the unit vector orthogonal to all other eigenvectors, which maximises |det X| over that column
+//! for unit columns (a well-conditioned X makes the closed-loop poles insensitive). A complex pair
+//! keeps conjugate eigenvectors (x, x̄) and is updated as a whole, by the exact maximiser of |det X|
+//! over x ∈ Sⱼ (the top eigenvector of a small Hermitian matrix; the rank-2 update idea of A. L. Tits
+//! and Y. Yang, "Globally convergent algorithms for robust pole assignment by state feedback",
+//! IEEE TAC 41(10), 1996). The real closed loop `M = X_r Λ_r X_r⁻¹` uses the real basis
+//! (Re x, Im x) and `K = Z⁻¹U₀ᵀ(A − M)`. The sweeps stop when |det X| changes by less than 10⁻³ relative (as in
 //! SciPy's `place_poles`) or after 100 sweeps. A pole can be repeated at most rank(B) times (the
 //! closed loop is then non-defective); beyond that placement is refused, as python-control does.
 //!
@@ -386,28 +389,65 @@ fn place_knv0(a: MatRef<'_, f64>, b: MatRef<'_, f64>, groups: &[Group]) -> Resul
             if j > 0 && pair_first[j - 1] {
                 continue;
             }
-            // y ⟂ all columns but j: the last left singular vector of X without column j.
-            let others = Mat::<c64>::from_fn(n, n - 1, |i, k| if k < j { x[(i, k)] } else { x[(i, k + 1)] });
-            let svd = others.svd().map_err(|e| LtiError::NoConvergence {
-                algorithm: "complex singular value decomposition".into(),
-                detail: format!("{e:?}"),
-            })?;
-            let mut y: Vec<c64> = (0..n).map(|i| svd.U()[(i, n - 1)]).collect();
-            let real_slot = lams[j].im == 0.0;
-            if real_slot {
-                // The span of the other columns is conjugation invariant, so y is a real vector
-                // up to a phase: remove it.
-                let big = (0..n).max_by(|&p, &q| y[p].norm().total_cmp(&y[q].norm())).unwrap_or(0);
-                let ph = if y[big].norm() > 0.0 { y[big].conj() / y[big].norm() } else { c64::new(1.0, 0.0) };
-                for yi in &mut y {
-                    *yi = c64::new((*yi * ph).re, 0.0);
+            let width = if pair_first[j] { 2 } else { 1 };
+            // W: real orthonormal basis of the orthogonal complement of the other eigenvectors.
+            // Their span is closed under conjugation, so it is the span of the real matrix of
+            // real parts and (Re x, Im x) pairs, and its complement has a real basis.
+            let mut others = Mat::<f64>::zeros(n, n - width);
+            let mut col = 0;
+            let mut k = 0;
+            while k < n {
+                if k == j {
+                    k += width;
+                    continue;
+                }
+                if pair_first[k] {
+                    for i in 0..n {
+                        others[(i, col)] = x[(i, k)].re;
+                        others[(i, col + 1)] = x[(i, k)].im;
+                    }
+                    col += 2;
+                    k += 2;
+                } else {
+                    for i in 0..n {
+                        others[(i, col)] = x[(i, k)].re;
+                    }
+                    col += 1;
+                    k += 1;
                 }
             }
-            // Projection onto Sⱼ: Sⱼ (Sⱼᴴ y).
+            let w = if n == width {
+                Mat::<f64>::identity(n, n)
+            } else {
+                let (uo, _, _) = svd_full(others.as_ref())?;
+                uo.as_ref().subcols(n - width, width).to_owned()
+            };
             let sj = &bases[j];
-            let coeff: Vec<c64> = (0..r).map(|k| (0..n).map(|i| sj[(i, k)].conj() * y[i]).sum()).collect();
-            let mut xn: Vec<c64> = (0..n).map(|i| (0..r).map(|k| sj[(i, k)] * coeff[k]).sum()).collect();
-            if real_slot {
+            // |det X| = |det[O, W]| · |det(Wᴴ [columns of slot j])| for unit columns: maximise the
+            // last factor over the admissible unit vectors x = Sⱼ a.
+            let a: Vec<c64> = if width == 1 {
+                // Real pole: maximiser x ∝ Sⱼ Sⱼᴴ w (the KNV method 0 update).
+                (0..r).map(|kk| (0..n).map(|i| sj[(i, kk)].conj() * w[(i, 0)]).sum()).collect()
+            } else {
+                // Complex pair (rank-2 update, as Tits & Yang do for pairs): with q_k = Sⱼᵀ w_k,
+                // det(Wᵀ[x, x̄]) = aᴴ H a, H = conj(q₂) q₁ᵀ − conj(q₁) q₂ᵀ skew-Hermitian; the
+                // maximiser of |aᴴHa| is the eigenvector of the Hermitian −iH of largest |λ|.
+                let q: Vec<Vec<c64>> =
+                    (0..2).map(|kk| (0..r).map(|l| (0..n).map(|i| sj[(i, l)] * w[(i, kk)]).sum()).collect()).collect();
+                let herm = Mat::<c64>::from_fn(r, r, |l, jj| {
+                    let h = q[1][l].conj() * q[0][jj] - q[0][l].conj() * q[1][jj];
+                    c64::new(h.im, -h.re) // −i·h
+                });
+                let evd = herm.self_adjoint_eigen(faer::Side::Lower).map_err(|e| LtiError::NoConvergence {
+                    algorithm: "Hermitian eigenvalue iteration".into(),
+                    detail: format!("{e:?}"),
+                })?;
+                let sv = evd.S().column_vector();
+                let best = (0..r).max_by(|&p, &qq| sv[p].re.abs().total_cmp(&sv[qq].re.abs())).unwrap_or(0);
+                (0..r).map(|l| evd.U()[(l, best)]).collect()
+            };
+            let mut xn: Vec<c64> = (0..n).map(|i| (0..r).map(|kk| sj[(i, kk)] * a[kk]).sum()).collect();
+            if width == 1 {
                 for v in &mut xn {
                     v.im = 0.0;
                 }
@@ -418,7 +458,7 @@ fn place_knv0(a: MatRef<'_, f64>, b: MatRef<'_, f64>, groups: &[Group]) -> Resul
             }
             for i in 0..n {
                 x[(i, j)] = xn[i] / nrm;
-                if pair_first[j] {
+                if width == 2 {
                     x[(i, j + 1)] = x[(i, j)].conj();
                 }
             }

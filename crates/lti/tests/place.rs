@@ -147,6 +147,28 @@ fn multi_input_random_systems_real_complex_and_repeated() {
 }
 
 #[test]
+fn robustness_matches_scipy_on_its_documented_example() {
+    // The 4-state, 2-input example of SciPy's `place_poles` documentation. SciPy's KNV0 gives an
+    // eigenvector condition number (unit columns, numpy.linalg.cond) of 2.5266 for the real poles
+    // and Tits–Yang 2.3668 for the poles with a complex pair; ours must be as good within 1%.
+    let a = m(&[
+        &[1.380, -0.2077, 6.715, -5.676],
+        &[-0.5814, -4.290, 0.0, 0.6750],
+        &[1.067, 4.273, -6.654, 5.893],
+        &[0.0480, 4.273, 1.343, -2.104],
+    ]);
+    let b = m(&[&[0.0, 5.679], &[1.136, 1.136], &[0.0, 0.0], &[-3.146, 0.0]]);
+    let real = [r(-0.2), r(-0.5), r(-5.0566), r(-8.6659)];
+    let p = place(a.as_ref(), b.as_ref(), &real).unwrap();
+    assert!(p.cond.unwrap() < 2.5266 * 1.01, "cond {:?}", p.cond);
+    assert!(p.max_error < 1e-12);
+    let cplx = [c64::new(-0.2, 0.5), c64::new(-0.2, -0.5), r(-5.0566), r(-8.6659)];
+    let p = place(a.as_ref(), b.as_ref(), &cplx).unwrap();
+    assert!(p.cond.unwrap() < 2.3668 * 1.01, "cond {:?}", p.cond);
+    assert!(p.max_error < 1e-12);
+}
+
+#[test]
 fn square_invertible_b_gives_a_normal_closed_loop() {
     // With B invertible every vector is admissible; KNV method 0 then finds orthonormal
     // eigenvectors for real poles: A − BK = X diag(p) Xᵀ is symmetric, cond(X) = 1.
