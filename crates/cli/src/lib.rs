@@ -6,6 +6,7 @@
 
 pub mod commands;
 pub mod exit;
+pub mod fly;
 pub mod report;
 pub mod export;
 pub mod spec;
