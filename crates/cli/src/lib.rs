@@ -10,3 +10,4 @@ pub mod fly;
 pub mod report;
 pub mod export;
 pub mod spec;
+pub mod sweep;

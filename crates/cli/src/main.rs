@@ -27,6 +27,8 @@ enum Command {
     Export(odsmc_cli::commands::export::Args),
     /// Trim the nonlinear F-16 (HIRM stand-in) for straight flight at a speed and altitude.
     Trim(odsmc_cli::commands::trim::Args),
+    /// Monte Carlo check of the robustness bound ρ₁ (sharded, parallel); `sweep merge` joins shards.
+    Sweep(odsmc_cli::commands::sweep::Args),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
         Command::Analyze(a) => odsmc_cli::commands::analyze::run(a),
         Command::Export(a) => odsmc_cli::commands::export::run(a),
         Command::Trim(a) => odsmc_cli::commands::trim::run(a),
+        Command::Sweep(a) => odsmc_cli::commands::sweep::run(a),
     };
     match result {
         Ok(code) => code,

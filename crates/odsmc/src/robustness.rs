@@ -121,6 +121,23 @@ struct BoundSolution {
     solver: String,
 }
 
+/// The solver configurations tried in turn until one confirms an optimum: the LMI layer's
+/// defaults (Ruiz rescaling, tight tolerances), then without the layer's rescaling (which can
+/// hurt problems whose scale is dominated by one block, e.g. §7.3), then Clarabel's own
+/// tolerances. Every attempt's bound is certified from its own P̃, so keeping the smallest is
+/// rigorous.
+fn attempts() -> Vec<(&'static str, Settings)> {
+    let d = Settings::default();
+    vec![
+        ("rescaled", d.clone()),
+        ("unscaled", Settings { rescale: false, ..d.clone() }),
+        (
+            "unscaled, Clarabel tolerances",
+            Settings { rescale: false, tol_gap_abs: 1e-8, tol_gap_rel: 1e-8, tol_feas: 1e-8, ..d },
+        ),
+    ]
+}
+
 fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     let err = |e: LmiError| DesignError::Robustness { section: bp.section.into(), detail: e.to_string() };
     let na = bp.g_tilde_c.nrows();
@@ -143,49 +160,104 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     prob.pd("P̃1 ≻ 0", &Expr::from(&p1), 1e-9).map_err(err)?;
     prob.pd("P̃2 ≻ 0", &Expr::from(&p2), 1e-9).map_err(err)?;
     prob.minimize(&LinearFunction::scalar(&mu).map_err(err)?).map_err(err)?;
-    let sol = prob.solve(&Settings::default()).map_err(err)?;
-    let note = match &sol.status {
-        Status::Optimal => None,
-        Status::Feasible { reason } => Some(format!(
-            "the LMI solver did not confirm optimality ({reason}); the bound is valid but may be conservative"
-        )),
-        Status::Infeasible => return Err(DesignError::Robustness {
+    let mut best: Option<(f64, BoundSolution)> = None;
+    let mut log = Vec::new();
+    let mut infeasible = false;
+    for (label, settings) in attempts() {
+        let sol = match prob.solve(&settings) {
+            Ok(s) => s,
+            Err(e) => {
+                log.push(format!("{label}: {e}"));
+                continue;
+            }
+        };
+        let summary = format!(
+            "{label}: Clarabel {:?}, {} iterations, {:.1} ms",
+            sol.info.clarabel_status,
+            sol.info.iterations,
+            1e3 * sol.info.total_time
+        );
+        match &sol.status {
+            Status::Infeasible => {
+                infeasible = true;
+                log.push(format!("{summary}, infeasible (certificate verified)"));
+                continue;
+            }
+            Status::Unbounded => {
+                log.push(format!("{summary}, unbounded (inconsistent data)"));
+                continue;
+            }
+            _ => {}
+        }
+        let (Ok(p1v), Ok(p2v), Ok(muv)) = (sol.value(&p1), sol.value(&p2), sol.value(&mu)) else { continue };
+        let (p1v, p2v) = (sym_part(p1v.as_ref()), sym_part(p2v.as_ref()));
+        if !(p1v.as_ref().norm_max().is_finite() && p2v.as_ref().norm_max().is_finite()) {
+            log.push(format!("{summary}, no finite point"));
+            continue;
+        }
+        let cand = BoundSolution {
+            mu: muv[(0, 0)],
+            optimal: sol.status.is_optimal(),
+            p1: p1v,
+            p2: p2v,
+            min_eig_norm: sol.verification.constraints.first().map_or(f64::NAN, |c| c.min_eigenvalue),
+            solver: String::new(),
+        };
+        let certified = certified_mu(bp, &cand.p1, &cand.p2).map(|c| c.0).unwrap_or(f64::INFINITY);
+        log.push(format!("{summary}, status {:?}, certified μ = {certified:.6e}", sol.status).replace("\n", " "));
+        let optimal = cand.optimal;
+        if certified.is_finite() && best.as_ref().is_none_or(|(b, _)| certified < *b) {
+            best = Some((certified, cand));
+        }
+        if optimal && certified.is_finite() {
+            break;
+        }
+    }
+    // The constructive proof of Prop. 3.3.2 / (4.3.28)–(4.3.29) always yields a valid P̃: P̃1 from
+    // the Stein equation P̃1 − G̃11ᵀP̃1G̃11 = I and P̃2 from the Schur complement (3.3.24) plus I.
+    // Its certified μ is a (usually conservative) bound that needs no SDP; keep it if it is better.
+    if best.as_ref().is_none_or(|(_, b)| !b.optimal) {
+        match constructive(bp) {
+            Ok((cand, certified)) => {
+                log.push(format!("constructive P̃ of Prop. 3.3.2: certified μ = {certified:.6e}"));
+                if best.as_ref().is_none_or(|(b, _)| certified < *b) {
+                    best = Some((certified, cand));
+                }
+            }
+            Err(e) => log.push(format!("constructive P̃ of Prop. 3.3.2 failed: {e}")),
+        }
+    }
+    match best {
+        Some((_, mut b)) => {
+            b.solver = log.join("; ");
+            Ok(b)
+        }
+        None if infeasible => Err(DesignError::Robustness {
             section: bp.section.into(),
             detail:
                 "the LMI is infeasible (certificate verified): no P̃ of the required structure exists for this design"
                     .into(),
         }),
-        // The solver's point may miss a constraint by its own tolerance; the bound reported below is
-        // certified from the returned P̃ alone (`certified_mu`), so such a point is still usable.
-        Status::NumericallyUncertain { reason } => Some(format!(
-            "the LMI layer could not verify the solver's point ({reason}); μ is certified from the returned P̃"
-        )),
-        Status::Unbounded => {
-            return Err(DesignError::Robustness {
-                section: bp.section.into(),
-                detail: "the SDP is unbounded, which cannot happen for μ ≥ 0: the data are inconsistent".into(),
-            });
-        }
-    };
-    let value = |v: &odsmc_lmi::Var| -> Result<Mat<f64>> { Ok(sol.value(v).map_err(err)?.clone()) };
-    let (p1v, p2v, muv) = (value(&p1)?, value(&p2)?, value(&mu)?);
-    let min_eig_norm = sol.verification.constraints.first().map_or(f64::NAN, |c| c.min_eigenvalue);
-    Ok(BoundSolution {
-        mu: muv[(0, 0)],
-        optimal: sol.status.is_optimal(),
-        p1: sym_part(p1v.as_ref()),
-        p2: sym_part(p2v.as_ref()),
-        min_eig_norm,
-        solver: format!(
-            "Clarabel {:?}, {} iterations, {} unknowns, {:.1} ms{}{}",
-            sol.info.clarabel_status,
-            sol.info.iterations,
-            sol.info.n_unknowns,
-            1e3 * sol.info.total_time,
-            if sol.info.rescaled { ", rescaled" } else { "" },
-            note.map(|n| format!("; {n}")).unwrap_or_default()
-        ),
-    })
+        None => Err(DesignError::Robustness {
+            section: bp.section.into(),
+            detail: format!("no attempt returned a usable point: {}", log.join("; ")),
+        }),
+    }
+}
+
+/// The P̃ of the existence proof (Prop. 3.3.2): P̃1 solves P̃1 − G̃11ᵀP̃1G̃11 = I and
+/// P̃2 = G̃12ᵀP̃1G̃12 + (G̃11ᵀP̃1G̃12)ᵀ(G̃11ᵀP̃1G̃12) + I, so that Q̃ of (3.3.22) is positive definite
+/// by the Schur complement. Returns the candidate and its certified μ.
+fn constructive(bp: &BoundProblem<'_>) -> Result<(BoundSolution, f64)> {
+    let n1 = bp.n1;
+    let m = bp.g_tilde_c.nrows() - n1;
+    let g11 = bp.g_tilde_c.submatrix(0, 0, n1, n1);
+    let g12 = bp.g_tilde_c.submatrix(0, n1, n1, m);
+    let p1 = sym_part(odsmc_lti::mateqn::dlyap_t(g11, Mat::<f64>::identity(n1, n1).as_ref())?.as_ref());
+    let cross = g11.transpose() * &p1 * g12;
+    let p2 = sym_part((g12.transpose() * &p1 * g12 + cross.transpose() * &cross + Mat::<f64>::identity(m, m)).as_ref());
+    let (mu, _, _) = certified_mu(bp, &p1, &p2)?;
+    Ok((BoundSolution { mu, optimal: false, p1, p2, min_eig_norm: f64::NAN, solver: String::new() }, mu))
 }
 
 /// Certified μ of a given P̃: the smallest μ for which the constraints hold exactly at this P̃,
@@ -386,4 +458,40 @@ pub fn tracking_bound(d: &crate::tracking::TrackingDesign) -> Result<Robustness>
     };
     let sol = solve_bound(&bp)?;
     Ok(finish(&bp, sol, Normalisation::Original, plant_state_label(d.form.as_given))?.0)
+}
+
+/// A certified solution of the bound SDP on explicit data ([`bound_sdp`]).
+#[derive(Debug, Clone)]
+pub struct SdpBound {
+    /// μ certified from the returned P̃ alone: `λ_max(H2ᵀP̃2H2) · λ_max(N (RᵀQ̃R)⁻¹ Nᵀ)`.
+    pub mu: f64,
+    /// The solver's optimum was confirmed (as [`Robustness::optimal`]).
+    pub optimal: bool,
+    /// P̃1.
+    pub p_tilde1: Mat<f64>,
+    /// P̃2.
+    pub p_tilde2: Mat<f64>,
+}
+
+/// The bound SDP of this module on explicit data, as used by [`static_bound`], [`dynamic_bound`]
+/// and [`tracking_bound`]: minimise μ subject to `Rᵀ(P̃ − G̃cᵀP̃G̃c)R ⪰ NᵀN`, `H2ᵀP̃2H2 ⪯ μI`,
+/// P̃ = blkdiag(P̃1, P̃2) ≻ 0 (errata 7), with G̃c partitioned (n1 + m) × (n1 + m). The reported μ
+/// is the one certified from the returned P̃ (the same number the design functions report). It
+/// exists for the robustness co-design of [`crate::codesign`], which solves it for many gains.
+///
+/// # Errors
+/// [`DesignError::Robustness`] if the SDP fails or the returned P̃ does not certify a bound.
+pub fn bound_sdp(
+    g_tilde_c: MatRef<'_, f64>,
+    n1: usize,
+    h2: MatRef<'_, f64>,
+    r: MatRef<'_, f64>,
+    nsel: MatRef<'_, f64>,
+    section: &str,
+) -> Result<SdpBound> {
+    let bp = BoundProblem { g_tilde_c, n1, h2, r, nsel, section };
+    let sol = solve_bound(&bp)?;
+    let (mu, _, _) = certified_mu(&bp, &sol.p1, &sol.p2)?;
+    let rel = (mu - sol.mu).abs() / sol.mu.abs().max(f64::MIN_POSITIVE);
+    Ok(SdpBound { mu, optimal: sol.optimal && rel <= 1e-4, p_tilde1: sol.p1, p_tilde2: sol.p2 })
 }
