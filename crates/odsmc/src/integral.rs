@@ -124,7 +124,14 @@ pub fn design_integral(
 ) -> Result<IntegralDesign> {
     let aug = augment(plant, tracked)?;
     let (np, m, p) = (plant.nstates(), plant.ninputs(), plant.noutputs());
-    let surface = design_surface(aug.g.as_ref(), aug.h.as_ref(), aug.c.as_ref(), choice, coordinates)?;
+    let mut surface = design_surface(aug.g.as_ref(), aug.h.as_ref(), aug.c.as_ref(), choice, coordinates)?;
+    // Lemma 5.3.2: a minimal plant without zeros at 0 gives an augmented (G, H, L) without zeros.
+    if !surface.fictitious_zeros.is_empty() && odsmc_lti::analysis::is_minimal(plant.a(), plant.b(), plant.c())? {
+        surface.warnings.push(format!(
+            "the augmented fictitious triple has invariant zeros {} although the plant is minimal (Lemma 5.3.2 predicts none unless the plant has a zero at 0): check the data",
+            fmt_cs(&surface.fictitious_zeros)
+        ));
+    }
     // F_r = −H2⁻¹ [K I] Tᵀ L H_r, L = C G⁻¹.
     let l = &surface.form.l;
     let f_r = &surface.gain * (l * &aug.h_r);
