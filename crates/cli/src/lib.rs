@@ -8,6 +8,7 @@ pub mod commands;
 pub mod exit;
 pub mod fly;
 pub mod report;
+pub mod rt;
 pub mod export;
 pub mod spec;
 pub mod sweep;

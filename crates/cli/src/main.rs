@@ -25,6 +25,10 @@ enum Command {
     Analyze(odsmc_cli::commands::analyze::Args),
     /// Export a design as a self-contained C99 module or a Rust module on odsmc-runtime.
     Export(odsmc_cli::commands::export::Args),
+    /// Serve the simulated DC-motor rig (§5.5.2) in real time over UDP to `odsmc run`.
+    Rig(odsmc_cli::commands::rig::Args),
+    /// Run a designed controller in real time against a plant over UDP (e.g. `odsmc rig`).
+    Run(odsmc_cli::commands::run::Args),
     /// Trim the nonlinear F-16 (HIRM stand-in) for straight flight at a speed and altitude.
     Trim(odsmc_cli::commands::trim::Args),
     /// Monte Carlo check of the robustness bound ρ₁ (sharded, parallel); `sweep merge` joins shards.
@@ -36,6 +40,8 @@ fn main() -> ExitCode {
     let result: anyhow::Result<ExitCode> = match cli.command {
         Command::Analyze(a) => odsmc_cli::commands::analyze::run(a),
         Command::Export(a) => odsmc_cli::commands::export::run(a),
+        Command::Rig(a) => odsmc_cli::commands::rig::run(a),
+        Command::Run(a) => odsmc_cli::commands::run::run(a),
         Command::Trim(a) => odsmc_cli::commands::trim::run(a),
         Command::Sweep(a) => odsmc_cli::commands::sweep::run(a),
     };

@@ -8,6 +8,14 @@ use anyhow::Context as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Writes a line to stdout, ignoring a closed pipe (`odsmc … | head` must not panic).
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($t)*);
+    }};
+}
+
 /// Arguments of `odsmc export`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -38,7 +46,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let files = export::generate(&design, args.lang, &args.name, source.as_deref())?;
     let written = export::write_atomically(&args.out_dir, &files)?;
     for p in written {
-        println!("{}", p.display());
+        say!("{}", p.display());
     }
     Ok(ExitCode::from(crate::exit::SUCCESS))
 }

@@ -1,0 +1,471 @@
+//! The controller side of the real-time loop (`odsmc run`): answers every measurement with an
+//! actuation computed by `odsmc-runtime`, keeps the sample schedule, and handles missing, late,
+//! malformed and absent measurements as specified in the [module documentation](super).
+
+use super::dynctl::DynController;
+use super::net::{Inbox, Wait};
+use super::protocol::{Datagram, FLAG_HELD, FLAG_SAFE, FLAG_SATURATED, Kind};
+use std::io::Write;
+use std::net::{SocketAddr, UdpSocket};
+use std::time::{Duration, Instant};
+
+/// The reference signal `r(t)` fed to every reference channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Reference {
+    /// `r = v`.
+    Constant(f64),
+    /// `r = 0` before `t`, `v` from `t` on.
+    Step {
+        /// Final value.
+        value: f64,
+        /// Step time (s).
+        at: f64,
+    },
+    /// `r = rate · clamp(t − start, 0, stop − start)`: a ramp from 0 that levels off at `stop`.
+    Ramp {
+        /// Slope (units/s).
+        rate: f64,
+        /// Start (s).
+        start: f64,
+        /// End of the ramp (s).
+        stop: f64,
+    },
+}
+
+impl Reference {
+    /// Parses `const:V`, `step:V:T` or `ramp:RATE:T0:T1`.
+    ///
+    /// # Errors
+    /// A message naming the expected forms.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = s.split(':').collect();
+        let num = |i: usize| -> Result<f64, String> {
+            parts
+                .get(i)
+                .and_then(|p| p.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("reference {s:?}: field {} is not a finite number", i + 1))
+        };
+        let r = match (parts[0], parts.len()) {
+            ("const", 2) => Self::Constant(num(1)?),
+            ("step", 3) => Self::Step { value: num(1)?, at: num(2)? },
+            ("ramp", 4) => Self::Ramp { rate: num(1)?, start: num(2)?, stop: num(3)? },
+            _ => return Err(format!("reference {s:?}: expected const:V, step:V:T or ramp:RATE:T0:T1")),
+        };
+        if let Self::Ramp { start, stop, .. } = r
+            && stop < start
+        {
+            return Err(format!("reference {s:?}: the ramp ends before it starts"));
+        }
+        Ok(r)
+    }
+
+    /// `r(t)`.
+    pub fn at(&self, t: f64) -> f64 {
+        match *self {
+            Self::Constant(v) => v,
+            Self::Step { value, at } => {
+                if t >= at {
+                    value
+                } else {
+                    0.0
+                }
+            }
+            Self::Ramp { rate, start, stop } => rate * (t - start).clamp(0.0, stop - start),
+        }
+    }
+}
+
+/// Settings of the controller loop.
+#[derive(Debug, Clone)]
+pub struct LoopConfig {
+    /// Sample time τ (s) (the design's).
+    pub ts: f64,
+    /// Reference.
+    pub reference: Reference,
+    /// Stop after this much experiment time (s); `None`: until the plant says bye.
+    pub duration: Option<f64>,
+    /// A sample is missing if not received `deadline · τ` after its expected arrival.
+    pub deadline: f64,
+    /// Missing samples answered with the last command before switching to the safe output.
+    pub hold_periods: u32,
+    /// No valid measurement for this long (s): plant silent, the run fails.
+    pub silence: f64,
+    /// Wait this long (s) for the first measurement after the hello.
+    pub start_timeout: f64,
+}
+
+/// How the loop ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndReason {
+    /// The plant sent bye.
+    PlantBye,
+    /// The configured duration elapsed (bye sent to the plant).
+    Duration,
+}
+
+/// Counters and timing figures of a run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LoopSummary {
+    /// Sample indices covered (rows in the log), first to last.
+    pub samples: u64,
+    /// Samples answered by the control law.
+    pub processed: u64,
+    /// Samples missing at their deadline (lost, late or corrupted measurements).
+    pub deadline_misses: u64,
+    /// Missing samples answered with the held last command.
+    pub held: u64,
+    /// Samples answered with the safe output (missing beyond the hold, or a latched fault).
+    pub safe: u64,
+    /// Measurements that arrived after their sample had been declared missing (dropped).
+    pub late: u64,
+    /// Sample indices never received (gaps in the sequence, subset of the deadline misses).
+    pub never_received: u64,
+    /// Datagrams that failed validation (dropped).
+    pub malformed: u64,
+    /// Datagrams from an address other than the plant's (dropped).
+    pub foreign: u64,
+    /// Samples in which the control law saturated.
+    pub saturated: u64,
+    /// Bumpless resets performed when measurements resumed after the safe output.
+    pub bumpless_resets: u64,
+    /// The runtime fault latched during the run, if any.
+    pub fault: Option<String>,
+    /// Mean of `arrival − schedule` (s) over processed samples.
+    pub jitter_mean: f64,
+    /// Standard deviation of `arrival − schedule` (s).
+    pub jitter_std: f64,
+    /// Largest `arrival − schedule` (s).
+    pub jitter_max: f64,
+    /// Largest |period − τ| between consecutive processed samples (s).
+    pub period_dev_max: f64,
+    /// Largest time from receiving a measurement to sending the actuation (s).
+    pub compute_max: f64,
+    /// How it ended (`None` while running).
+    pub end: Option<EndReason>,
+}
+
+impl LoopSummary {
+    /// The summary as JSON.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "samples": self.samples, "processed": self.processed, "deadline_misses": self.deadline_misses,
+            "held": self.held, "safe": self.safe, "late": self.late, "never_received": self.never_received,
+            "malformed": self.malformed, "foreign": self.foreign, "saturated": self.saturated,
+            "bumpless_resets": self.bumpless_resets, "fault": self.fault,
+            "jitter_mean_s": self.jitter_mean, "jitter_std_s": self.jitter_std, "jitter_max_s": self.jitter_max,
+            "period_deviation_max_s": self.period_dev_max, "compute_max_s": self.compute_max,
+            "end": self.end.map(|e| match e { EndReason::PlantBye => "plant-bye", EndReason::Duration => "duration" }),
+        })
+    }
+}
+
+/// Failures of the loop.
+#[derive(Debug, thiserror::Error)]
+pub enum LoopError {
+    /// No measurement after the hello.
+    #[error("no plant answered at {addr} within {seconds} s (is `odsmc rig` running there?)")]
+    NoPlant {
+        /// Plant address.
+        addr: SocketAddr,
+        /// Wait (s).
+        seconds: f64,
+    },
+    /// The plant stopped sending.
+    #[error(
+        "plant silent: no valid measurement for {seconds:.3} s (last sample {last_seq}); the safe output was sent and the run stopped"
+    )]
+    PlantSilent {
+        /// Silence (s).
+        seconds: f64,
+        /// Last sample received.
+        last_seq: u64,
+        /// The counters up to then.
+        summary: Box<LoopSummary>,
+    },
+    /// Socket or log I/O.
+    #[error("{context}: {source}")]
+    Io {
+        /// What was being done.
+        context: String,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+fn io(context: &str) -> impl FnOnce(std::io::Error) -> LoopError + '_ {
+    move |source| LoopError::Io { context: context.to_string(), source }
+}
+
+struct Csv<'a, W: Write> {
+    w: &'a mut W,
+    ny: usize,
+    nr: usize,
+    nu: usize,
+}
+
+impl<W: Write> Csv<'_, W> {
+    fn header(&mut self) -> std::io::Result<()> {
+        let mut h = String::from("k,t_s,event,arrival_s");
+        for i in 0..self.ny {
+            h.push_str(&format!(",y{i}"));
+        }
+        for i in 0..self.nr {
+            h.push_str(&format!(",r{i}"));
+        }
+        for i in 0..self.nu {
+            h.push_str(&format!(",u{i}"));
+        }
+        writeln!(self.w, "{h},saturated")
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn row(
+        &mut self,
+        k: u64,
+        t: f64,
+        event: &str,
+        arrival: Option<f64>,
+        y: &[f64],
+        r: &[f64],
+        u: &[f64],
+        sat: bool,
+    ) -> std::io::Result<()> {
+        let mut s = format!("{k},{t},{event},{}", arrival.map_or(String::new(), |a| format!("{a:.6}")));
+        for i in 0..self.ny {
+            s.push(',');
+            if let Some(v) = y.get(i) {
+                s.push_str(&format!("{v}"));
+            }
+        }
+        for v in r.iter().take(self.nr) {
+            s.push_str(&format!(",{v}"));
+        }
+        for v in u.iter().take(self.nu) {
+            s.push_str(&format!(",{v}"));
+        }
+        writeln!(self.w, "{s},{}", u8::from(sat))
+    }
+}
+
+/// Runs the controller against the plant at `plant` until it says bye, the duration elapses or
+/// it falls silent; logs one CSV row per sample index to `log` (columns `k, t_s, event,
+/// arrival_s, y…, r…, u…, saturated`; events `ok`, `saturated`, `held`, `safe`, `fault`).
+///
+/// # Errors
+/// [`LoopError::NoPlant`], [`LoopError::PlantSilent`] (after sending the safe output and bye),
+/// or [`LoopError::Io`].
+pub fn run_controller<W: Write>(
+    socket: &UdpSocket,
+    plant: SocketAddr,
+    ctl: &mut DynController,
+    cfg: &LoopConfig,
+    log: &mut W,
+) -> Result<LoopSummary, LoopError> {
+    let (_, ny, nr, nu) = ctl.dims();
+    let tau = cfg.ts;
+    let mut csv = Csv { w: log, ny, nr, nu };
+    csv.header().map_err(io("writing the run log"))?;
+    let start = Instant::now();
+    let hello = Datagram::new(Kind::Hello, 0, 0, 0, 0, vec![tau, ny as f64, nu as f64]).encode();
+    let send = |d: Datagram| socket.send_to(&d.encode(), plant).map(|_| ()).map_err(io("sending to the plant"));
+    let inbox = Inbox::spawn(socket).map_err(io("starting the receiver"))?;
+    let mut sum = LoopSummary::default();
+
+    // Handshake: hello every 100 ms until the first valid measurement.
+    let mut first: Option<(Datagram, Instant)> = None;
+    while first.is_none() {
+        if start.elapsed().as_secs_f64() > cfg.start_timeout {
+            return Err(LoopError::NoPlant { addr: plant, seconds: cfg.start_timeout });
+        }
+        socket.send_to(&hello, plant).map_err(io("sending the hello"))?;
+        let until = Instant::now() + Duration::from_millis(100);
+        while first.is_none() {
+            match inbox.wait_until(until) {
+                Wait::Packet(p) if p.from == plant => match Datagram::decode(&p.bytes) {
+                    Ok(d) if d.kind == Kind::Measurement => first = Some((d, p.at)),
+                    Ok(_) => {}
+                    Err(_) => sum.malformed += 1,
+                },
+                Wait::Packet(_) => sum.foreign += 1,
+                Wait::Timeout => break,
+                Wait::Failed(e) => return Err(io("receiving")(e)),
+            }
+        }
+    }
+    let Some((first_d, t_start)) = first else { unreachable!("the handshake loop exits only with a measurement") };
+
+    let s0 = first_d.seq;
+    // Schedule: sample k is expected at t0 + (k − s0)τ (seconds after the first arrival); t0 is
+    // the earliest arrival offset seen so far (≤ 0).
+    let mut t0 = 0.0f64;
+    let mut offsets: Vec<f64> = Vec::new();
+    let mut next = s0;
+    let mut last_u = ctl.safe_output();
+    let mut consecutive_missing = 0u32;
+    let mut need_reset = false;
+    let mut last_valid = t_start;
+    let mut last_seq = s0;
+    let mut prev_arrival: Option<(u64, f64)> = None;
+    let mut pending: Option<(Datagram, Instant)> = Some((first_d, t_start));
+    let r_at = |k: u64| vec![cfg.reference.at((k - s0) as f64 * tau); nr];
+
+    let end = 'run: loop {
+        if let Some(d) = cfg.duration
+            && (next - s0) as f64 * tau >= d - 1e-9
+        {
+            send(Datagram::new(Kind::Bye, next, 0, 0, 0, vec![]))?;
+            break EndReason::Duration;
+        }
+        // Wait for sample `next` until its deadline.
+        let deadline = t0 + ((next - s0) as f64 + cfg.deadline) * tau;
+        let got = match pending.take() {
+            Some(p) => Some(p),
+            None => {
+                let until = t_start + Duration::from_secs_f64(deadline.max(0.0));
+                match inbox.wait_until(until) {
+                    Wait::Packet(p) => {
+                        if p.from != plant {
+                            sum.foreign += 1;
+                            continue;
+                        }
+                        match Datagram::decode(&p.bytes) {
+                            Ok(d) if d.kind == Kind::Bye => break 'run EndReason::PlantBye,
+                            Ok(d) if d.kind == Kind::Measurement => Some((d, p.at)),
+                            Ok(_) => continue,
+                            Err(_) => {
+                                sum.malformed += 1;
+                                continue;
+                            }
+                        }
+                    }
+                    Wait::Timeout => None,
+                    Wait::Failed(e) => return Err(io("receiving")(e)),
+                }
+            }
+        };
+        match got {
+            Some((d, at)) => {
+                if d.seq < next {
+                    sum.late += 1;
+                    continue;
+                }
+                let arrival = at.saturating_duration_since(t_start).as_secs_f64();
+                // Samples skipped in the sequence were lost in transit.
+                while next < d.seq {
+                    sum.never_received += 1;
+                    sum.deadline_misses += 1;
+                    let t = (next - s0) as f64 * tau;
+                    csv.row(next, t, "lost", None, &[], &r_at(next), &last_u, false)
+                        .map_err(io("writing the run log"))?;
+                    next += 1;
+                    sum.samples += 1;
+                }
+                let k = d.seq;
+                let off = arrival - (k - s0) as f64 * tau;
+                t0 = t0.min(off);
+                offsets.push(off);
+                if let Some((pk, pa)) = prev_arrival
+                    && pk + 1 == k
+                {
+                    sum.period_dev_max = sum.period_dev_max.max((arrival - pa - tau).abs());
+                }
+                prev_arrival = Some((k, arrival));
+                let r = r_at(k);
+                let y = &d.values;
+                // A latched measurement fault stays latched: only a loss-induced safe output is re-entered.
+                if need_reset && ctl.fault().is_none() && ctl.bumpless_reset(y, &r, &last_u).is_ok() {
+                    sum.bumpless_resets += 1;
+                }
+                need_reset = false;
+                let s = ctl.step(y, &r);
+                let mut flags = 0;
+                let event = if let Some(f) = s.fault {
+                    flags |= FLAG_SAFE;
+                    sum.safe += 1;
+                    sum.fault.get_or_insert_with(|| f.to_string());
+                    "fault"
+                } else if s.saturated {
+                    flags |= FLAG_SATURATED;
+                    sum.saturated += 1;
+                    "saturated"
+                } else {
+                    "ok"
+                };
+                let t = (k - s0) as f64 * tau;
+                send(Datagram::new(Kind::Actuation, k, (t * 1e9) as u64, k, flags, s.u.clone()))?;
+                sum.compute_max = sum.compute_max.max(at.elapsed().as_secs_f64());
+                csv.row(k, t, event, Some(arrival), y, &r, &s.u, s.saturated).map_err(io("writing the run log"))?;
+                last_u = s.u;
+                sum.processed += 1;
+                sum.samples += 1;
+                consecutive_missing = 0;
+                last_valid = at;
+                last_seq = k;
+                next = k + 1;
+            }
+            None => {
+                // Sample `next` missed its deadline.
+                sum.deadline_misses += 1;
+                consecutive_missing += 1;
+                let t = (next - s0) as f64 * tau;
+                let (u, flags, event) = if consecutive_missing <= cfg.hold_periods {
+                    sum.held += 1;
+                    (last_u.clone(), FLAG_HELD, "held")
+                } else {
+                    sum.safe += 1;
+                    need_reset = true;
+                    (ctl.safe_output(), FLAG_SAFE, "safe")
+                };
+                send(Datagram::new(Kind::Actuation, next, (t * 1e9) as u64, next, flags, u.clone()))?;
+                csv.row(next, t, event, None, &[], &r_at(next), &u, false).map_err(io("writing the run log"))?;
+                last_u = u;
+                next += 1;
+                sum.samples += 1;
+                let silent = last_valid.elapsed().as_secs_f64();
+                if silent >= cfg.silence {
+                    let safe = ctl.safe_output();
+                    send(Datagram::new(Kind::Actuation, next, 0, next, FLAG_SAFE, safe))?;
+                    send(Datagram::new(Kind::Bye, next, 0, 0, 0, vec![]))?;
+                    finish(&mut sum, &offsets, t0);
+                    let _ = csv.w.flush();
+                    return Err(LoopError::PlantSilent { seconds: silent, last_seq, summary: Box::new(sum) });
+                }
+            }
+        }
+    };
+    sum.end = Some(end);
+    finish(&mut sum, &offsets, t0);
+    csv.w.flush().map_err(io("writing the run log"))?;
+    Ok(sum)
+}
+
+fn finish(sum: &mut LoopSummary, offsets: &[f64], t0: f64) {
+    if offsets.is_empty() {
+        return;
+    }
+    let j: Vec<f64> = offsets.iter().map(|o| o - t0).collect();
+    let n = j.len() as f64;
+    let mean = j.iter().sum::<f64>() / n;
+    sum.jitter_mean = mean;
+    sum.jitter_std = (j.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+    sum.jitter_max = j.iter().cloned().fold(0.0, f64::max);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn references() {
+        assert_eq!(Reference::parse("const:0.5").unwrap().at(3.0), 0.5);
+        let s = Reference::parse("step:1:2").unwrap();
+        assert_eq!((s.at(1.9), s.at(2.0)), (0.0, 1.0));
+        let r = Reference::parse("ramp:0.2:1:6").unwrap();
+        assert_eq!((r.at(0.5), r.at(2.0), r.at(10.0)), (0.0, 0.2, 1.0));
+        assert!(Reference::parse("ramp:1:5:2").unwrap_err().contains("ends before"));
+        assert!(Reference::parse("sine:1").unwrap_err().contains("expected const:V"));
+        assert!(Reference::parse("step:x:1").unwrap_err().contains("field 2"));
+    }
+}
