@@ -3,6 +3,7 @@
 
 pub mod analyze;
 pub mod export;
+pub mod sweep;
 pub mod rig;
 pub mod run;
 pub mod sweep;

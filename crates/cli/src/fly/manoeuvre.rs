@@ -162,6 +162,9 @@ pub struct ManoeuvreResult {
     pub elevator_dev_range_deg: (f64, f64),
     /// min and max of α (deg).
     pub alpha_range_deg: (f64, f64),
+    /// Peak-to-peak of δe over the last 3 s of the run (deg): residual tailplane activity, large
+    /// for a loop that ends in a limit cycle.
+    pub residual_elevator_p2p_deg: f64,
     /// D1/D2.
     pub envelope: EnvelopeReport,
     /// The samples.
@@ -224,6 +227,11 @@ pub fn fly_manoeuvre(setup: &FlightSetup, m: &Manoeuvre) -> ManoeuvreResult {
         samples.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
     };
     let de = fold(&|s: &Sample| s.elevator_dev_deg);
+    let t_last = samples.last().map_or(0.0, |s| s.t);
+    let (lo, hi) = samples
+        .iter()
+        .filter(|s| s.t >= t_last - 3.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| (lo.min(s.elevator_deg), hi.max(s.elevator_deg)));
     ManoeuvreResult {
         manoeuvre: m.clone(),
         shaping: shaping_label(setup),
@@ -231,6 +239,7 @@ pub fn fly_manoeuvre(setup: &FlightSetup, m: &Manoeuvre) -> ManoeuvreResult {
         max_elevator_dev_deg: de.0.abs().max(de.1.abs()),
         elevator_dev_range_deg: de,
         alpha_range_deg: fold(&|s: &Sample| s.alpha_deg),
+        residual_elevator_p2p_deg: hi - lo,
         envelope: sim.envelope(),
         exit: sim.exit_reason().map(String::from),
         samples,

@@ -6,6 +6,7 @@
 //!
 //! | piece | module |
 //! |---|---|
+//! | the N1–N4 case study: design, loop stability, flights, plots, metrics (`odsmc example fighter`) | [`case_study`] |
 //! | the flight spec (TOML) | [`spec`] |
 //! | the §7.3 design on the F-16's reduced (α, q, θ) model | [`design`] |
 //! | nonlinear aircraft + ODSMC on deviations from trim, one sample at a time | [`closed_loop`] |
@@ -27,7 +28,7 @@
 //!   7.1 times as effective as at M0.3 (∂q̇/∂δe = −27.6 vs −3.88 1/s²): the fast sliding poles
 //!   0.8 and 0.9 ask for a high-gain, one-sample reaching that the lagging actuator cannot give.
 //!   Moving them to 0.9 and 0.95 halves the output gain; 0.97 (time constant 0.82 s) keeps the
-//!   response about as fast as §7.3's dominant 0.98. [`crate::examples::fighter`] computes the
+//!   response about as fast as §7.3's dominant 0.98. [`case_study`] computes the
 //!   spectral radius of both choices on the full linearised model with actuator at both
 //!   conditions.
 //! * **S_r = 0.005** — §7.3's value; Remark 7.3.1 (faster but more overshoot as S_r grows).
@@ -40,6 +41,7 @@
 //! The controller always acts on deviations from trim: θ − θ_trim in, δe − δe_trim out; the
 //! throttle is held at trim (a PI auto-throttle on V_t is available for long piloted flights).
 
+pub mod case_study;
 pub mod closed_loop;
 pub mod cockpit;
 pub mod design;

@@ -132,14 +132,14 @@ pub fn prepare_case(
         let l = loaded?;
         let req = request(&l)?;
         let d = design(&l.plant, &req).map_err(anyhow::Error::new).context("design")?;
+        info.method = Some(d.method.name().into());
         if d.robustness.is_none() && relative {
             bail!(
-                "a relative ρ grid needs ρ₁, but the design has no robustness bound ({})",
+                "a relative ρ grid needs ρ₁, but the design has no robustness bound (give absolute levels with --rho to simulate without the theory check): {}",
                 d.robustness_error.clone().unwrap_or_else(|| "robustness disabled in the spec".into())
             );
         }
         let lp = model::build(&l.plant, &d)?;
-        info.method = Some(d.method.name().into());
         Ok((lp, d.robustness.as_ref().map(|r| r.mu)))
     })();
     match result {
