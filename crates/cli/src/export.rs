@@ -412,15 +412,15 @@ fn provenance(obj: &serde_json::Map<String, Value>) -> Provenance {
         Some(list) => list
             .iter()
             .map(|e| match (e.as_f64(), e.as_array().map(Vec::as_slice)) {
-                (Some(re), _) => format!("{re}"),
+                (Some(re), _) => lit(re),
                 (None, Some([re, im])) if re.is_number() && im.is_number() => {
                     let (re, im) = (re.as_f64().unwrap_or(f64::NAN), im.as_f64().unwrap_or(f64::NAN));
                     if im == 0.0 {
-                        format!("{re}")
+                        lit(re)
                     } else if im > 0.0 {
-                        format!("{re}+{im}i")
+                        format!("{}+{}i", lit(re), lit(im))
                     } else {
-                        format!("{re}{im}i")
+                        format!("{}{}i", lit(re), lit(im))
                     }
                 }
                 _ => e.to_string(),
@@ -1321,6 +1321,9 @@ mod tests {
         let p = &d.provenance;
         assert_eq!(p.plant.as_deref(), Some("dc_motor"));
         assert_eq!(p.poles.as_deref(), Some("0.8018+0.1034i, 0.8018-0.1034i, 0.9545, \"odd\""));
+        let d =
+            parse_design(&design(r#", "closed_loop_poles": [[-1.2123096605440926e-16, 0.0], [1.0, -2.0]]"#)).unwrap();
+        assert_eq!(d.provenance.poles.as_deref(), Some("-1.2123096605440926e-16, 1.0-2.0i"));
         // ρ₁ = 1/√μ (errata 10); thesis §5.5.2 prints 0.2445 for μ = 16.7278.
         assert!(p.rho1.as_deref().unwrap().starts_with("0.2445"));
         assert_eq!(p.normalisation.as_deref(), Some(r#"{"coordinates":"original"}"#));

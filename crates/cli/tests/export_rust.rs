@@ -71,7 +71,7 @@ fn golden_modules_carry_the_design_exactly() {
     for needle in [
         "//! Plant: dc_motor",
         "//! Method: static-integral",
-        "//! Closed-loop poles: 0.954474, 0.801843+0.103402i, 0.801843-0.103402i, 0.000005288",
+        "//! Closed-loop poles: 0.954474, 0.801843+0.103402i, 0.801843-0.103402i, 5.288e-6",
         "μ = 16.7278, ρ₁ = 0.2445",
     ] {
         assert!(text.contains(needle), "missing {needle:?}");

@@ -3,7 +3,7 @@
 //! Plant: dc_motor
 //! Method: static-integral
 //! Sample time: 0.03 s; order 1; 1 measurement(s), 1 reference(s), 1 input(s)
-//! Closed-loop poles: 0.954474, 0.801843+0.103402i, 0.801843-0.103402i, 0.000005288
+//! Closed-loop poles: 0.954474, 0.801843+0.103402i, 0.801843-0.103402i, 5.288e-6
 //! Robustness: μ = 16.7278, ρ₁ = 0.2445, normalisation thesis, verified false
 //! Integrator states (indices into x_c): 0
 //! Saturation: u in [-1.0, 1.0]
