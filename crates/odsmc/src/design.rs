@@ -76,6 +76,9 @@ pub struct DesignRequest {
     pub surface_gains: Option<SurfaceGains>,
     /// Dynamic tracking (Ch. 6): S_r (m×m, default 0).
     pub sr: Option<Mat<f64>>,
+    /// Optimise the free parameters for the robustness bound (`auto = true`, [`crate::auto`]):
+    /// starting from the given K / gains, or from automatic initial designs when none are given.
+    pub auto: Option<crate::auto::AutoOptions>,
 }
 
 impl DesignRequest {
@@ -94,6 +97,7 @@ impl DesignRequest {
             omega: None,
             surface_gains: None,
             sr: None,
+            auto: None,
         }
     }
 }
@@ -178,6 +182,8 @@ pub struct Design {
     pub fictitious_zeros: Option<Vec<c64>>,
     /// Non-fatal observations.
     pub warnings: Vec<String>,
+    /// What the automatic design did (`K = "auto"` or `auto = true`).
+    pub auto: Option<crate::auto::AutoReport>,
 }
 
 fn names(prefix: &str, given: &[String], n: usize) -> Vec<String> {
@@ -219,6 +225,9 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
         reason: "the design needs a discrete-time plant (use c2d first)".into(),
     })?;
     let _ = ts;
+    // K = "auto" and `auto`: resolved into explicit gains first (crate::auto::resolve).
+    let (resolved, auto_report) = crate::auto::resolve(plant, req)?;
+    let req = &resolved;
     if plant.d().nrows() > 0 && odsmc_lti::linalg::max_abs(plant.d()) != 0.0 {
         return Err(DesignError::Dimensions {
             reason: "the thesis's plants are strictly proper: D must be zero (§3.2)".into(),
@@ -285,6 +294,7 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
                 fictitious_zeros: Some(surface.fictitious_zeros.clone()),
                 details: Details::Static(Box::new(surface)),
                 warnings: Vec::new(),
+                auto: None,
             }
         }
         Method::Dynamic => {
@@ -320,6 +330,7 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
                 fictitious_zeros: None,
                 details: Details::Dynamic(Box::new(d)),
                 warnings: Vec::new(),
+                auto: None,
             }
         }
         Method::DynamicIntegral => {
@@ -364,6 +375,7 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
                 fictitious_zeros: None,
                 details: Details::Tracking(Box::new(d)),
                 warnings: Vec::new(),
+                auto: None,
             }
         }
     };
@@ -378,5 +390,11 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
         }
     }
     design.warnings = warnings;
+    if let Some(mut rep) = auto_report {
+        if let Some(r) = &design.robustness {
+            rep.mu = Some(r.mu);
+        }
+        design.auto = Some(rep);
+    }
     Ok(design)
 }

@@ -25,6 +25,7 @@
 //! | [`tracking`] | Ch. 6, §7.3 | dynamic tracking ODSMC (6.3.4)–(6.3.18) |
 //! | [`robustness`] | §3.3.5, §4.3.3, §4.4.2 | certified LMI bounds μ, ρ₁ = 1/√μ; state-feedback min-max bound |
 //! | [`auto`] | Remark 3.3.9 | automatic search for K |
+//! | [`codesign`] | §3.3.5, §4.3.3, §8.2 | gains maximising the certified bound ρ₁ (co-design) |
 //! | [`design`] | — | the pipeline: [`design::design`] returns a verified [`design::Design`] |
 //!
 //! Every design returns the same [`lti::Controller`] (integrator and compensator states in x_c),
@@ -51,6 +52,7 @@
 
 pub mod auto;
 pub mod canonical;
+pub mod codesign;
 pub mod design;
 pub mod dynamic;
 pub mod error;
