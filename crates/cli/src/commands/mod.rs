@@ -2,8 +2,10 @@
 //! `pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode>`.
 
 pub mod analyze;
+pub mod design;
 pub mod export;
-pub mod sweep;
+pub mod fly;
+pub mod replay;
 pub mod rig;
 pub mod run;
 pub mod sweep;
