@@ -293,6 +293,11 @@ pub fn design_json(l: &Loaded, d: &Design) -> anyhow::Result<Value> {
         "state_feedback_bound": sf,
         "K": d.k.as_ref().map(|k| mat_json(k.as_ref())),
         "F": mat_json(d.f.as_ref()),
+        // S = F C G⁻¹ (3.2.8) on the state of the design system (static methods).
+        "S": match &d.details {
+            Details::Static(_) => Some(mat_json((&d.f * &d.canonical.l).as_ref())),
+            _ => None,
+        },
         "canonical": {
             "T_bar": mat_json(form.t_bar.as_ref()),
             "T": mat_json(form.t.as_ref()),
