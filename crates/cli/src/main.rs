@@ -23,6 +23,12 @@ struct Cli {
 enum Command {
     /// Analyse a plant: poles, zeros, assumptions A1/A2, controllability, fictitious zeros.
     Analyze(odsmc_cli::commands::analyze::Args),
+    /// Design an ODSMC (static, static-integral, dynamic, dynamic-integral) from a spec, verified.
+    Design(odsmc_cli::commands::design::Args),
+    /// Simulate the spec's design on its [[scenario]] tables: metrics, CSV, plots.
+    Simulate(odsmc_cli::commands::simulate::Args),
+    /// Reproduce the thesis's simulations: `odsmc example NAME`, `--all`, `--list`, `--out DIR`.
+    Example(odsmc_cli::commands::example::Args),
     /// Export a design as a self-contained C99 module or a Rust module on odsmc-runtime.
     Export(odsmc_cli::commands::export::Args),
     /// Serve the simulated DC-motor rig (§5.5.2) in real time over UDP to `odsmc run`.
@@ -43,6 +49,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result: anyhow::Result<ExitCode> = match cli.command {
         Command::Analyze(a) => odsmc_cli::commands::analyze::run(a),
+        Command::Design(a) => odsmc_cli::commands::design::run(a),
+        Command::Simulate(a) => odsmc_cli::commands::simulate::run(a),
+        Command::Example(a) => odsmc_cli::commands::example::run(a),
         Command::Export(a) => odsmc_cli::commands::export::run(a),
         Command::Rig(a) => odsmc_cli::commands::rig::run(a),
         Command::Run(a) => odsmc_cli::commands::run::run(a),

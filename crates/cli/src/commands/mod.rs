@@ -3,10 +3,12 @@
 
 pub mod analyze;
 pub mod design;
+pub mod example;
 pub mod export;
 pub mod fly;
 pub mod replay;
 pub mod rig;
 pub mod run;
+pub mod simulate;
 pub mod sweep;
 pub mod trim;
