@@ -11,9 +11,7 @@
 //! | `pvtol` | §6.4 | x → 20 m, y → 30 m, θ → 0 on the nonlinear PVTOL for ε = 0.9, 0.5, 0.25 with the ε = 0.9 design |
 //! | `hirm-pitch` | §7.3.2 | manoeuvres L1–L3 on the linear HIRM at Mach 0.3: raw steps against a prefiltered / rate-limited command |
 //!
-//! The `fighter` example (Ch. 7 case study on the F-16 stand-in) belongs to the flight module: it
-//! is registered here as soon as `examples/fighter.rs` provides `run_fighter(out_dir: &Path)`
-//! (see [`registry`]).
+//! | `fighter` | Ch. 7 (§7.3–7.4) | the flight case study on the F-16 longitudinal model, the public stand-in for the HIRM (module [`fighter`], work done by [`crate::fly::case_study`]) |
 //!
 //! Each module offers `compute()` — the designs and simulations without any file output,
 //! returning typed results that the tests assert on — and `run(dir)`, which writes the files and
@@ -21,6 +19,7 @@
 
 pub mod beaver_csmc;
 pub mod dc_motor;
+pub mod fighter;
 pub mod hirm_minmax;
 pub mod hirm_pitch;
 pub mod pvtol;
@@ -240,12 +239,8 @@ pub struct Example {
     pub run: fn(&Path) -> anyhow::Result<ExampleReport>,
 }
 
-/// Every example, in thesis order.
-///
-/// Hook for the Ch. 7 case study: when `crates/cli/src/examples/fighter.rs` with
-/// `pub fn run_fighter(out_dir: &Path) -> anyhow::Result<…>` lands, add `pub mod fighter;` above
-/// and an entry `Example { name: "fighter", section: "Ch. 7", … }` whose `run` calls it and wraps
-/// its result in an [`ExampleReport`].
+/// Every example, in thesis order. The Ch. 7 case study `fighter` is provided by the flight
+/// module ([`fighter::run`] adapts [`crate::fly::case_study::run_fighter`]).
 pub fn registry() -> Vec<Example> {
     vec![
         Example {
@@ -283,6 +278,12 @@ pub fn registry() -> Vec<Example> {
             section: "§7.3.2",
             title: "HIRM pitch tracking (Mach 0.3), manoeuvres L1–L3: raw steps against command shaping",
             run: hirm_pitch::run,
+        },
+        Example {
+            name: "fighter",
+            section: "Ch. 7 (§7.3–7.4)",
+            title: "flight case study on the F-16 (HIRM stand-in): N1–N4 at M0.3 and M0.8, D1/D2, raw vs prefiltered command",
+            run: fighter::run,
         },
     ]
 }
