@@ -40,7 +40,7 @@
 //! * dynamic tracking (Ch. 6): the same for (Ω, K1, Kr), with the LQR gain of (G11ᵃ, G12ᵃ) (6.3.33).
 
 use crate::canonical::CanonicalForm;
-use crate::codesign::{BfgsOptions, CodesignOptions, Termination, Trial, bfgs, optimise, pack};
+use crate::codesign::{BfgsOptions, CodesignOptions, Termination, Trial, bfgs, optimise_multi, pack};
 use crate::design::{DesignRequest, Method};
 use crate::dynamic::{GainChoice, design_dynamic, output_injection, state_feedback};
 use crate::error::{DesignError, Result, fmt_c};
@@ -76,7 +76,8 @@ pub struct AutoOptions {
     /// Stabilising gains (static) or initial designs (dynamic) from which the co-design is run
     /// (default 3).
     pub codesign_starts: usize,
-    /// SDP solves per co-design run (default 150).
+    /// SDP solves of the whole co-design (default 150), shared by the starts as in
+    /// [`crate::codesign::optimise_multi`] (screening runs, then the best continues).
     pub codesign_sdp: usize,
 }
 
@@ -473,8 +474,8 @@ fn check_zeros(form: &CanonicalForm, pole_radius: f64) -> Result<()> {
     Ok(())
 }
 
-/// Co-designs from each candidate θ (best first) and returns the starts, the index of the best
-/// and its θ, its iterations and termination, and the total SDP count.
+/// The co-design from several candidates θ: per-start summaries, the θ of each (co-designed for
+/// the chosen one), the index of the best, its iterations and termination, the SDP count.
 struct Runs {
     starts: Vec<AutoStart>,
     thetas: Vec<Vec<f64>>,
@@ -485,38 +486,30 @@ struct Runs {
 }
 
 fn run_codesigns(model: &crate::codesign::BoundModel, cands: &[(String, Vec<f64>)], opts: &AutoOptions) -> Runs {
+    let thetas: Vec<Vec<f64>> = cands.iter().map(|c| c.1.clone()).collect();
     let mut runs =
-        Runs { starts: Vec::new(), thetas: Vec::new(), best: None, iterations: 0, termination: None, sdp: 0 };
-    let co = opts.codesign();
-    let mut best_mu = f64::INFINITY;
-    for (label, th) in cands {
-        let radius = model.sliding_radius(th);
-        let mut st = AutoStart { label: label.clone(), sliding_radius: radius, mu_start: None, mu: None, error: None };
-        if radius.is_nan() || radius >= opts.pole_radius {
-            st.error = Some(format!("sliding radius {radius:.6} is outside the pole region ({})", opts.pole_radius));
-        } else if !model.admissible(th) {
-            st.error = Some("singular compensator matrix Φ".into());
-        } else {
-            match optimise(model, th, &co) {
-                Ok(c) => {
-                    runs.sdp += c.sdp_solves;
-                    st.mu_start = Some(c.mu_start);
-                    st.mu = Some(c.mu);
-                    if c.mu < best_mu {
-                        best_mu = c.mu;
-                        runs.best = Some(runs.starts.len());
-                        runs.iterations = c.iterations;
-                        runs.termination = Some(c.termination);
-                    }
-                    runs.thetas.push(c.theta);
-                    runs.starts.push(st);
-                    continue;
-                }
-                Err(e) => st.error = Some(e.to_string()),
-            }
-        }
-        runs.thetas.push(th.clone());
-        runs.starts.push(st);
+        Runs { starts: Vec::new(), thetas: thetas.clone(), best: None, iterations: 0, termination: None, sdp: 0 };
+    let result = optimise_multi(model, &thetas, &opts.codesign());
+    for (i, (label, th)) in cands.iter().enumerate() {
+        let sliding_radius = model.sliding_radius(th);
+        let (mu_start, mu, error) = match &result {
+            Ok(mc) => match &mc.screening[i] {
+                Ok((a, b)) => (Some(*a), Some(*b), None),
+                Err(e) => (None, None, Some(e.clone())),
+            },
+            Err(e) => (None, None, Some(e.to_string())),
+        };
+        runs.starts.push(AutoStart { label: label.clone(), sliding_radius, mu_start, mu, error });
+    }
+    if let Ok(mc) = result {
+        let c = mc.best;
+        runs.starts[mc.chosen].mu_start = Some(c.mu_start);
+        runs.starts[mc.chosen].mu = Some(c.mu);
+        runs.thetas[mc.chosen] = c.theta;
+        runs.best = Some(mc.chosen);
+        runs.iterations = c.iterations;
+        runs.termination = Some(c.termination);
+        runs.sdp = c.sdp_solves;
     }
     runs
 }

@@ -60,10 +60,13 @@
 //! BFGS on ln μ (A. S. Lewis and M. L. Overton, "Nonsmooth optimization via quasi-Newton methods",
 //! Math. Program. 141, 2013: BFGS with a weak Wolfe line search copes with the kinks of μ where
 //! λ_N is multiple). Every trial point is evaluated by a fresh SDP whose μ is certified from its
-//! own P̃ ([`crate::robustness::bound_sdp`]); a trial whose sliding motion leaves the pole region,
+//! own P̃ ([`BoundModel::certify_fast`]); a trial whose sliding motion leaves the pole region,
 //! whose compensator matrix Φ is singular, or whose SDP fails is treated as +∞, so the line search
 //! backtracks and **no iterate ever leaves the pole region**. Accepted iterates satisfy the Armijo
-//! condition, so the certified μ decreases monotonically: the result is never worse than the start.
+//! condition, so the certified μ decreases monotonically. The start and the result are finally
+//! certified by the design pipeline's own SDP ([`crate::robustness::bound_sdp`]), and the result
+//! is kept only if that μ is no worse than the start's: the returned design is never worse than
+//! its starting design, in the numbers the design reports.
 
 use crate::canonical::CanonicalForm;
 use crate::error::{DesignError, Result};
@@ -119,9 +122,9 @@ impl Termination {
 pub struct Codesign {
     /// The optimised parameters θ (packed as in [`BoundModel`]).
     pub theta: Vec<f64>,
-    /// Certified μ at the starting θ.
+    /// Certified μ at the starting θ, as the design pipeline computes it ([`BoundModel::certify`]).
     pub mu_start: f64,
-    /// Certified μ at the returned θ (≤ `mu_start`).
+    /// Certified μ at the returned θ, computed the same way (≤ `mu_start`).
     pub mu: f64,
     /// ρ(G̃11) at the returned θ (< the pole radius).
     pub sliding_radius: f64,
@@ -131,7 +134,8 @@ pub struct Codesign {
     pub sdp_solves: usize,
     /// Why the iteration stopped.
     pub termination: Termination,
-    /// Certified μ of every accepted iterate, starting with `mu_start` (non-increasing).
+    /// Certified μ (single-configuration SDP, [`BoundModel::certify_fast`]) of every accepted
+    /// iterate, starting at θ₀ (non-increasing).
     pub history: Vec<f64>,
 }
 
@@ -378,13 +382,67 @@ impl BoundModel {
         }
     }
 
-    /// Solves the bound SDP at θ (certified μ and P̃).
+    /// Solves the bound SDP at θ exactly as the design pipeline does ([`bound_sdp`]: several
+    /// solver configurations and the constructive P̃ of Prop. 3.3.2, the smallest certified μ).
     ///
     /// # Errors
     /// Those of [`bound_sdp`].
     pub fn certify(&self, theta: &[f64]) -> Result<SdpBound> {
         let (gc, r) = self.eval(theta);
         bound_sdp(gc.as_ref(), self.n1, self.h2.as_ref(), r.as_ref(), self.nsel.as_ref(), self.section)
+    }
+
+    /// The bound SDP at θ with one solver configuration (unscaled, Clarabel's own 10⁻⁸
+    /// tolerances), its μ certified from the returned P̃ by the majorant formula; falls back to
+    /// [`BoundModel::certify`] when that P̃ certifies nothing. This is the evaluation of the
+    /// co-design iteration: a certified upper bound like every other, about ten times cheaper
+    /// than the pipeline's when the SDP is badly scaled (the pipeline then runs all its
+    /// configurations).
+    ///
+    /// # Errors
+    /// Those of [`bound_sdp`].
+    pub fn certify_fast(&self, theta: &[f64]) -> Result<SdpBound> {
+        let (gc, r) = self.eval(theta);
+        if let Some(b) = self.single_solve(&gc, &r) {
+            return Ok(b);
+        }
+        bound_sdp(gc.as_ref(), self.n1, self.h2.as_ref(), r.as_ref(), self.nsel.as_ref(), self.section)
+    }
+
+    fn single_solve(&self, gc: &Mat<f64>, r: &Mat<f64>) -> Option<SdpBound> {
+        use odsmc_lmi::{Expr, LinearFunction, Problem, Settings, Status};
+        let na = gc.nrows();
+        let m = na - self.n1;
+        let mut prob = Problem::new();
+        let p1 = prob.sym("P̃1", self.n1).ok()?;
+        let p2 = prob.sym("P̃2", m).ok()?;
+        let mu = prob.scalar("μ").ok()?;
+        let pt = Expr::block_diag(&[Expr::from(&p1), Expr::from(&p2)]).ok()?;
+        let q = pt.minus(&pt.congruence(gc).ok()?).ok()?;
+        let rq = q.congruence(r).ok()?;
+        let ntn = self.nsel.transpose() * &self.nsel;
+        prob.psd("normalisation", &rq.minus(&Expr::constant(&ntn)).ok()?, 0.0).ok()?;
+        let hph = Expr::from(&p2).congruence(&self.h2).ok()?;
+        prob.psd("H2ᵀP̃2H2 ⪯ μI", &Expr::scaled_identity(&mu, m).ok()?.minus(&hph).ok()?, 0.0).ok()?;
+        prob.pd("P̃1 ≻ 0", &Expr::from(&p1), 1e-9).ok()?;
+        prob.pd("P̃2 ≻ 0", &Expr::from(&p2), 1e-9).ok()?;
+        prob.minimize(&LinearFunction::scalar(&mu).ok()?).ok()?;
+        let settings =
+            Settings { rescale: false, tol_gap_abs: 1e-8, tol_gap_rel: 1e-8, tol_feas: 1e-8, ..Settings::default() };
+        let sol = prob.solve(&settings).ok()?;
+        if matches!(sol.status, Status::Infeasible | Status::Unbounded) {
+            return None;
+        }
+        let v1 = sym_part(sol.value(&p1).ok()?.as_ref());
+        let v2 = sym_part(sol.value(&p2).ok()?.as_ref());
+        if !(v1.norm_max().is_finite() && v2.norm_max().is_finite()) {
+            return None;
+        }
+        let parts = self.parts(gc, r, &v1, &v2)?;
+        let certified = parts.lam_h * parts.lam_n;
+        let solver_mu = sol.value(&mu).ok()?[(0, 0)];
+        let optimal = sol.status.is_optimal() && (certified - solver_mu).abs() <= 1e-4 * solver_mu.abs();
+        Some(SdpBound { mu: certified, optimal, p_tilde1: v1, p_tilde2: v2 })
     }
 
     fn parts(&self, gc: &Mat<f64>, r: &Mat<f64>, p1: &Mat<f64>, p2: &Mat<f64>) -> Option<Parts> {
@@ -783,13 +841,8 @@ pub(crate) fn bfgs(eval: &mut Objective<'_>, start: Trial, opts: BfgsOptions) ->
     BfgsResult { best: x, iterations, evaluations, termination, history }
 }
 
-/// Minimises the certified μ of `model` from θ₀ (module documentation). θ₀ must be admissible
-/// (sliding motion inside the pole region, det Φ ≠ 0) and give a feasible SDP.
-///
-/// # Errors
-/// [`DesignError::InvalidParameter`] if θ₀ has the wrong length or is outside the pole region;
-/// the SDP's errors at θ₀.
-pub fn optimise(model: &BoundModel, theta0: &[f64], opts: &CodesignOptions) -> Result<Codesign> {
+/// Validates a starting θ: length, pole region, det Φ ≠ 0.
+fn check_start(model: &BoundModel, theta0: &[f64], opts: &CodesignOptions) -> Result<f64> {
     if theta0.len() != model.d {
         return Err(DesignError::InvalidParameter {
             key: "co-design start".into(),
@@ -818,28 +871,41 @@ pub fn optimise(model: &BoundModel, theta0: &[f64], opts: &CodesignOptions) -> R
             reason: "the starting design has a singular compensator matrix Φ".into(),
         });
     }
-    let b0 = model.certify(theta0)?;
+    Ok(rad0)
+}
+
+/// The descent on the single-configuration SDP ([`BoundModel::certify_fast`]).
+struct Descent {
+    theta: Vec<f64>,
+    mu_start: f64,
+    mu: f64,
+    iterations: usize,
+    termination: Termination,
+    sdp: usize,
+    history: Vec<f64>,
+}
+
+fn descend(model: &BoundModel, theta0: &[f64], budget: usize, opts: &CodesignOptions) -> Result<Descent> {
+    let b0 = model.certify_fast(theta0)?;
     let mut sdp = 1usize;
-    let g0 = model.gradient(theta0, &b0.p_tilde1, &b0.p_tilde2);
-    let Some(g0) = g0 else {
+    let mu0 = b0.mu;
+    if model.d == 0 {
+        return Ok(Descent {
+            theta: Vec::new(),
+            mu_start: mu0,
+            mu: mu0,
+            iterations: 0,
+            termination: Termination::NoFreedom,
+            sdp,
+            history: vec![mu0],
+        });
+    }
+    let Some(g0) = model.gradient(theta0, &b0.p_tilde1, &b0.p_tilde2) else {
         return Err(DesignError::Robustness {
             section: model.section.into(),
             detail: "the certified P̃ at the co-design start gives no gradient".into(),
         });
     };
-    let mu0 = b0.mu;
-    if model.d == 0 {
-        return Ok(Codesign {
-            theta: Vec::new(),
-            mu_start: mu0,
-            mu: mu0,
-            sliding_radius: rad0,
-            iterations: 0,
-            sdp_solves: sdp,
-            termination: Termination::NoFreedom,
-            history: vec![mu0],
-        });
-    }
     let start = Trial { x: theta0.to_vec(), f: mu0.ln(), g: g0.iter().map(|g| g / mu0).collect() };
     let r = opts.pole_radius;
     let mut eval = |th: &[f64]| -> Option<(f64, Vec<f64>)> {
@@ -848,40 +914,133 @@ pub fn optimise(model: &BoundModel, theta0: &[f64], opts: &CodesignOptions) -> R
             return None;
         }
         sdp += 1;
-        let b = model.certify(th).ok()?;
+        let b = model.certify_fast(th).ok()?;
         let g = model.gradient(th, &b.p_tilde1, &b.p_tilde2)?;
         Some((b.mu.ln(), g.iter().map(|x| x / b.mu).collect()))
     };
     let res = bfgs(
         &mut eval,
         start,
-        BfgsOptions {
-            budget: opts.max_sdp.saturating_sub(1),
-            stop_below: f64::NEG_INFINITY,
-            tol: opts.tol,
-            first_step: 0.1,
-        },
+        BfgsOptions { budget: budget.saturating_sub(1), stop_below: f64::NEG_INFINITY, tol: opts.tol, first_step: 0.1 },
     );
-    // The certified μ of the best point, recomputed by the same deterministic SDP.
-    let best = res.best;
-    let (mu, theta) = if best.x == theta0 {
-        (mu0, theta0.to_vec())
+    Ok(Descent {
+        mu: res.best.f.exp(),
+        theta: res.best.x,
+        mu_start: mu0,
+        iterations: res.iterations,
+        termination: res.termination,
+        sdp,
+        history: res.history.iter().map(|f| f.exp()).collect(),
+    })
+}
+
+/// Certifies the result of a descent from θ₀ with the pipeline's SDP and keeps it only if it is
+/// no worse than θ₀ in that measure.
+fn guard(model: &BoundModel, theta0: &[f64], d: Descent, mut sdp: usize) -> Result<Codesign> {
+    let mu_pipeline0 = model.certify(theta0)?.mu;
+    sdp += 1;
+    let (mu, theta) = if d.theta == theta0 {
+        (mu_pipeline0, theta0.to_vec())
     } else {
         sdp += 1;
-        match model.certify(&best.x) {
-            Ok(b) if b.mu <= mu0 => (b.mu, best.x.clone()),
-            _ => (mu0, theta0.to_vec()),
+        match model.certify(&d.theta) {
+            Ok(b) if b.mu <= mu_pipeline0 => (b.mu, d.theta.clone()),
+            _ => (mu_pipeline0, theta0.to_vec()),
         }
     };
-    let history: Vec<f64> = res.history.iter().map(|f| f.exp()).collect();
     Ok(Codesign {
         sliding_radius: model.sliding_radius(&theta),
         theta,
-        mu_start: mu0,
+        mu_start: mu_pipeline0,
         mu,
-        iterations: res.iterations,
+        iterations: d.iterations,
         sdp_solves: sdp,
-        termination: res.termination,
-        history,
+        termination: d.termination,
+        history: d.history,
     })
+}
+
+/// Minimises the certified μ of `model` from θ₀ (module documentation). θ₀ must be admissible
+/// (sliding motion inside the pole region, det Φ ≠ 0) and give a feasible SDP.
+///
+/// # Errors
+/// [`DesignError::InvalidParameter`] if θ₀ has the wrong length or is outside the pole region;
+/// the SDP's errors at θ₀.
+pub fn optimise(model: &BoundModel, theta0: &[f64], opts: &CodesignOptions) -> Result<Codesign> {
+    check_start(model, theta0, opts)?;
+    let d = descend(model, theta0, opts.max_sdp.saturating_sub(2), opts)?;
+    let sdp = d.sdp;
+    guard(model, theta0, d, sdp)
+}
+
+/// Result of [`optimise_multi`].
+#[derive(Debug, Clone)]
+pub struct MultiCodesign {
+    /// The co-design of the best start (its `mu_start` is the pipeline's μ at that start).
+    pub best: Codesign,
+    /// Index of the best start.
+    pub chosen: usize,
+    /// Per start: (certified μ at the start, certified μ after its screening run), or why the
+    /// start was unusable.
+    pub screening: Vec<core::result::Result<(f64, f64), String>>,
+}
+
+/// Co-design from several starts by racing: each start gets a screening run of
+/// `max(15, max_sdp / (2·starts))` SDP solves, the best one continues (with a fresh BFGS
+/// matrix, which also restarts a run stalled at a kink) with the rest of the budget, and the
+/// result is certified by the pipeline's SDP against its own start ([`optimise`]).
+///
+/// # Errors
+/// [`DesignError::InvalidParameter`] when no start is usable (the reasons are listed).
+pub fn optimise_multi(model: &BoundModel, starts: &[Vec<f64>], opts: &CodesignOptions) -> Result<MultiCodesign> {
+    let k = starts.len().max(1);
+    let screen = if k > 1 { (opts.max_sdp / (2 * k)).max(15) } else { opts.max_sdp.saturating_sub(2) };
+    let mut screening = Vec::with_capacity(starts.len());
+    let mut best: Option<(usize, Descent)> = None;
+    let mut sdp = 0usize;
+    for (i, th) in starts.iter().enumerate() {
+        let run = check_start(model, th, opts).and_then(|_| descend(model, th, screen, opts));
+        match run {
+            Ok(d) => {
+                sdp += d.sdp;
+                screening.push(Ok((d.mu_start, d.mu)));
+                if best.as_ref().is_none_or(|(_, b)| d.mu < b.mu) {
+                    best = Some((i, d));
+                }
+            }
+            Err(e) => screening.push(Err(e.to_string())),
+        }
+    }
+    let Some((chosen, first)) = best else {
+        let why: Vec<String> = screening.iter().filter_map(|s| s.as_ref().err().cloned()).collect();
+        return Err(DesignError::InvalidParameter {
+            key: "co-design start".into(),
+            reason: format!("no usable starting design: {}", why.join("; ")),
+        });
+    };
+    // Continue the best screening run with the remaining budget.
+    let remaining = opts.max_sdp.saturating_sub(sdp + 2);
+    let d = if k > 1 && remaining > 10 {
+        let cont = descend(model, &first.theta, remaining, opts)?;
+        sdp += cont.sdp;
+        let mut history = first.history.clone();
+        history.extend(cont.history.iter().skip(1));
+        if cont.mu <= first.mu {
+            Descent {
+                theta: cont.theta,
+                mu_start: first.mu_start,
+                mu: cont.mu,
+                iterations: first.iterations + cont.iterations,
+                termination: cont.termination,
+                sdp,
+                history,
+            }
+        } else {
+            first
+        }
+    } else {
+        first
+    };
+    let best = guard(model, &starts[chosen], d, sdp)?;
+    Ok(MultiCodesign { best, chosen, screening })
 }

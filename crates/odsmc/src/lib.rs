@@ -26,6 +26,7 @@
 //! | [`robustness`] | §3.3.5, §4.3.3, §4.4.2 | certified LMI bounds μ, ρ₁ = 1/√μ; state-feedback min-max bound |
 //! | [`auto`] | Remark 3.3.9 | automatic search for K |
 //! | [`codesign`] | §3.3.5, §4.3.3, §8.2 | gains maximising the certified bound ρ₁ (co-design) |
+//! | [`compare`] | §4.4.2 | state feedback vs static vs dynamic vs automatic designs, one table |
 //! | [`design`] | — | the pipeline: [`design::design`] returns a verified [`design::Design`] |
 //!
 //! Every design returns the same [`lti::Controller`] (integrator and compensator states in x_c),
@@ -53,6 +54,7 @@
 pub mod auto;
 pub mod canonical;
 pub mod codesign;
+pub mod compare;
 pub mod design;
 pub mod dynamic;
 pub mod error;
