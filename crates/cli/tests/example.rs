@@ -120,10 +120,12 @@ fn dc_motor_hold_release_recovery_and_ramp_tracking() {
     for (label, f, _) in r.ramp.iter().chain(r.slow_ramp.iter()) {
         assert!(f.final_error < 0.01, "{label}: {f:?}");
     }
-    // Stick-slip makes the linear law's control signal zig-zag on the slow ramp; without friction
-    // it does not.
+    // Friction makes the linear law's control signal oscillate on the slow ramp (break-away, then a
+    // decaying oscillation: 3 visible reversals in 8 s); without friction it does not reverse at all
+    // while the ramp rises. The friction model sticks first: it breaks away later.
     let (a, b) = (&r.slow_ramp[0].1, &r.slow_ramp[1].1);
-    assert!(a.du_reversals_per_s < 0.5 && b.du_reversals_per_s > 1.0, "{a:?} {b:?}");
+    assert!(a.du_reversals_per_s == 0.0 && b.du_reversals_per_s > 0.2, "{a:?} {b:?}");
+    assert!(b.breakaway_time.unwrap() > a.breakaway_time.unwrap() + 0.5, "{a:?} {b:?}");
 }
 
 #[test]

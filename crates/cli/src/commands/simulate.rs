@@ -253,12 +253,25 @@ fn target(path: &Path, scenario: &str, several: bool) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// A number for the report: 6 significant digits, scientific notation outside [1e-3, 1e6).
+fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() {
+        format!("{x}")
+    } else if !(1e-3..1e6).contains(&a) {
+        format!("{x:.5e}")
+    } else {
+        let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    }
+}
+
 fn opt(v: Option<f64>) -> String {
-    v.map_or_else(|| "—".into(), |x| format!("{x:.6}"))
+    v.map_or_else(|| "—".into(), num)
 }
 
 fn list(v: &[f64]) -> String {
-    v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(", ")
+    v.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", ")
 }
 
 /// The metrics of a run as JSON (`null` for quantities that were not recorded).
@@ -301,15 +314,15 @@ fn print_run(run: &ScenarioRun, files: &[(String, PathBuf)]) {
     }
     say!("  max |u|: {}", list(&m.max_abs_u));
     say!("  max |s|: {}   max V: {}   max |ΔV|: {}", opt(m.max_abs_s), opt(m.max_v), opt(m.max_abs_dv));
-    say!("  max ‖x_p‖: {:.6}   final ‖x_p‖: {:.6}", m.max_state_norm, m.final_state_norm);
+    say!("  max ‖x_p‖: {}   final ‖x_p‖: {}", num(m.max_state_norm), num(m.final_state_norm));
     if !tr.is_empty() {
         say!("  final y_p: {}", list(tr.y.row(tr.len() - 1)));
     }
     if let Some(s) = &run.step {
         say!(
-            "  step {:.6} → {:.6}: overshoot {:.3} %, rise time (10–90 %) {} s, settling (2 %) {} s, settling ({:.0} %) {} s, steady-state error {:.3e}",
-            s.initial,
-            s.target,
+            "  step {} → {}: overshoot {:.3} %, rise time (10–90 %) {} s, settling (2 %) {} s, settling ({:.0} %) {} s, steady-state error {:.3e}",
+            num(s.initial),
+            num(s.target),
             s.overshoot_percent,
             opt(s.rise_time),
             opt(s.settling_time_2pct),

@@ -68,7 +68,10 @@ pub struct RampFigures {
     pub max_error_ramp: f64,
     /// |r − θ| at the end (rad).
     pub final_error: f64,
-    /// Sign reversals of Δu per second while the ramp rises (zig-zag of the control signal).
+    /// First time θ moves by more than 1 mrad after the ramp starts (s).
+    pub breakaway_time: Option<f64>,
+    /// Sign reversals of Δu per second while the ramp rises, counting only steps |Δu| above 0.1 %
+    /// of max |u| (the zig-zag of the control signal).
     pub du_reversals_per_s: f64,
 }
 
@@ -113,8 +116,13 @@ fn ramp_figures(tr: &Trajectory, window: (f64, f64)) -> RampFigures {
     let (k0, k1) = (tr.index_at(window.0), tr.index_at(window.1).min(tr.len() - 1));
     let err = |k: usize| (tr.r.at(k, 0) - tr.y.at(k, 0)).abs();
     let du: Vec<f64> = (k0 + 1..=k1).map(|k| tr.u.at(k, 0) - tr.u.at(k - 1, 0)).collect();
-    let reversals = du.windows(2).filter(|w| w[0] * w[1] < 0.0).count();
+    // Reversals of Δu that are visible: |Δu| above 0.1 % of max |u| on the window (rounding-level
+    // wiggles of a settled signal do not count).
+    let umax = (k0..=k1).map(|k| tr.u.at(k, 0).abs()).fold(0.0, f64::max);
+    let reversals = du.windows(2).filter(|w| w[0] * w[1] < 0.0 && w[1].abs() > 1e-3 * umax).count();
+    let breakaway_time = (k0..=k1).find(|&k| (tr.y.at(k, 0) - tr.y.at(k0, 0)).abs() > 1e-3).map(|k| tr.t[k]);
     RampFigures {
+        breakaway_time,
         max_current: tr.x.column(2).iter().fold(0.0, |m, v| m.max(v.abs())),
         max_error_ramp: (k0..=k1).map(err).fold(0.0, f64::max),
         final_error: err(tr.len() - 1),
@@ -358,10 +366,20 @@ pub fn run(dir: &Path) -> anyhow::Result<ExampleReport> {
     rep.claim(
         "Fig 5.5.6: the zig-zag of the control signal comes from stick-slip, not chattering (the law is linear)",
         format!(
-            "Δu reverses {:.1}/s without friction, {:.1}/s with stick-slip",
-            id.du_reversals_per_s, fr.du_reversals_per_s
+            "slow ramp: visible Δu reversals {:.2}/s without friction, {:.2}/s with the friction model (a break-away \
+             jump at t ≈ {} s and a decaying oscillation, not a sustained zig-zag)",
+            id.du_reversals_per_s,
+            fr.du_reversals_per_s,
+            g4o(r.slow_ramp[1].1.breakaway_time)
         ),
-        if fr.du_reversals_per_s > id.du_reversals_per_s + 1.0 { Verdict::Agrees } else { Verdict::Partly },
+        if fr.du_reversals_per_s > 0.0 && id.du_reversals_per_s == 0.0 { Verdict::Partly } else { Verdict::Disagrees },
+    );
+    rep.notes.push(
+        "With the assumed friction (T_c = 4 mN·m, T_s = 6 mN·m) the shaft sticks until the integrator has built up the \
+         break-away torque, then jumps and oscillates; once moving at the ramp speed it does not stick again, so the \
+         control signal settles. The rig's persistent zig-zag needs friction the thesis does not quantify; the point \
+         that survives is that the linear law itself does not chatter (no reversals without friction)."
+            .into(),
     );
     rep.notes.push(
         "The thesis's ramp slope, hold angle and timing are not stated; these are our choices (above). The maximum \
