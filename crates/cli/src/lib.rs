@@ -5,6 +5,7 @@
 #![allow(non_snake_case)]
 
 pub mod commands;
+pub mod compare;
 pub mod examples;
 pub mod exit;
 pub mod fly;

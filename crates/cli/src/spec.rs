@@ -184,6 +184,10 @@ pub struct DesignSpec {
     pub sr: Option<MatrixOrScalar>,
     /// Automatic designs: spectral radius bound of the sliding motion (pole region).
     pub pole_radius: Option<f64>,
+    /// `auto = true`: optimise the free parameters for the robustness bound, starting from the
+    /// given K / F / sliding poles (static) or gains (dynamic), or from automatic initial
+    /// designs (LQR and placement) when none are given (`odsmc::auto`).
+    pub auto: Option<bool>,
     /// Automatic designs: random seed.
     pub seed: Option<u64>,
 }

@@ -199,6 +199,7 @@ impl AutoReport {
                     self.termination.map_or("—", |t| t.text())
                 )
             }
+            (None, Some(b)) => s += &format!("; μ = {b:.6}, nothing to co-design"),
             _ => s += "; no robustness co-design",
         }
         s += &format!(

@@ -33,6 +33,10 @@ pub struct Args {
     /// Also write the JSON to FILE (atomically: temporary file + rename).
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: Option<PathBuf>,
+    /// Compare state feedback, static, dynamic and automatic designs of the plant in one table
+    /// (§4.4.2) instead of designing the spec's controller.
+    #[arg(long)]
+    pub compare: bool,
 }
 
 /// Keys of `[design]` that each method accepts.
@@ -159,6 +163,16 @@ pub fn request(l: &Loaded) -> anyhow::Result<DesignRequest> {
             return Err(l.invalid("robustness.xi_bound", "must be a finite non-negative number").into());
         }
         req.xi_bound = Some(xi);
+    }
+    if d.auto == Some(true) {
+        let mut o = odsmc::auto::AutoOptions::default();
+        if let Some(r) = d.pole_radius {
+            o.pole_radius = r;
+        }
+        if let Some(s) = d.seed {
+            o.seed = s;
+        }
+        req.auto = Some(o);
     }
     req.fc = gain_choice(l, "Fc", &d.fc, "fc_poles", &d.fc_poles)?;
     req.gamma = gain_choice(l, "Gamma", &d.gamma, "gamma_poles", &d.gamma_poles)?;
@@ -318,6 +332,7 @@ pub fn design_json(l: &Loaded, d: &Design) -> anyhow::Result<Value> {
         },
         "integrator_states": d.tracking.as_ref().map(|t| json!(t.integrator_states)),
         "boundary_layer": d.boundary_layer,
+        "auto": d.auto.as_ref().map(crate::compare::auto_json),
         "warnings": d.warnings,
     });
     if let Some(iv) = &d.k_intervals {
@@ -440,6 +455,9 @@ fn print_report(l: &Loaded, d: &Design) {
     if let Some(b) = d.boundary_layer {
         println!("ultimate boundary layer max‖S H ξ‖ (§5.4): {b:.6}");
     }
+    if let Some(a) = &d.auto {
+        println!("{}", a.summary());
+    }
     for w in &d.warnings {
         println!("warning: {w}");
     }
@@ -453,6 +471,9 @@ fn print_report(l: &Loaded, d: &Design) {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let l = spec::load(&args.spec)?;
     let req = request(&l)?;
+    if args.compare {
+        return crate::compare::run(&l, &req, args.json, args.output.as_deref());
+    }
     let d = match design(&l.plant, &req) {
         Ok(d) => d,
         Err(e) if is_nonexistence(&e) => return Err(anyhow::Error::new(NoController(e.to_string()))),
