@@ -119,7 +119,7 @@ fn in_deg(mut s: Series) -> Series {
     s
 }
 
-fn manoeuvre_figure(r: &HirmPitchResults, title: &str, names: &[&str]) -> Figure {
+fn manoeuvre_figure(r: &HirmPitchResults, title: &str, names: &[&str], all_refs: bool) -> Figure {
     let runs: Vec<&ScenarioRun> =
         names.iter().filter_map(|n| r.runs.iter().find(|(f, _)| f.name == *n).map(|(_, run)| run)).collect();
     let mut theta = Panel {
@@ -132,7 +132,7 @@ fn manoeuvre_figure(r: &HirmPitchResults, title: &str, names: &[&str]) -> Figure
         theta.series.push(in_deg(series(&run.trajectory, Quantity::Output(0), &format!("θ ({})", run.name))));
     }
     for run in &runs {
-        if run.name.ends_with("-shaped") || run.name.ends_with("-rate-limited") || run.name == names[0] {
+        if all_refs || run.name.ends_with("-shaped") || run.name.ends_with("-rate-limited") || run.name == names[0] {
             theta.series.push(in_deg(series(
                 &run.trajectory,
                 Quantity::Reference(0),
@@ -174,22 +174,27 @@ fn manoeuvre_figure(r: &HirmPitchResults, title: &str, names: &[&str]) -> Figure
 pub fn run(dir: &Path) -> anyhow::Result<ExampleReport> {
     let r = compute()?;
     let mut out = Output::new(dir)?;
-    out.plot("L1.png", &manoeuvre_figure(&r, "§7.3.2 L1 (Fig 7.3.1): +5° at 2 s, to −5° at 10 s — raw, saturated (D2), prefiltered (T_f = 2 s), rate-limited (2°/s)", &["L1", "L1-saturated", "L1-shaped", "L1-rate-limited"]))?;
+    out.plot("L1.png", &manoeuvre_figure(&r, "§7.3.2 L1 (Fig 7.3.1): +5° at 2 s, to −5° at 10 s — raw, saturated (D2), prefiltered (T_f = 2 s), rate-limited (2°/s)", &["L1", "L1-saturated", "L1-shaped", "L1-rate-limited"], false))?;
     out.plot(
         "L2.png",
         &manoeuvre_figure(
             &r,
             "§7.3.2 L2 (Fig 7.3.2): +8° at 1 s, to −5° at 7 s — raw and prefiltered (T_f = 2 s)",
             &["L2", "L2-shaped"],
+            false,
         ),
     )?;
-    out.plot("L3.png", &manoeuvre_figure(&r, "§7.3.2 L3 (Fig 7.3.3): ramp +1.5°/s from 1 s, cut off at 3°", &["L3"]))?;
+    out.plot(
+        "L3.png",
+        &manoeuvre_figure(&r, "§7.3.2 L3 (Fig 7.3.3): ramp +1.5°/s from 1 s, cut off at 3°", &["L3"], false),
+    )?;
     out.plot(
         "readings_of_minus_5.png",
         &manoeuvre_figure(
             &r,
             "§7.3.2 the two readings of \"−5°\": to −5° (L1, L2) or by −5° (-return)",
             &["L1", "L1-return", "L2", "L2-return"],
+            true,
         ),
     )?;
     for (f, run) in &r.runs {

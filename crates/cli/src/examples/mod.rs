@@ -353,3 +353,37 @@ pub fn g4o(v: Option<f64>) -> String {
 pub fn deg(rad: f64) -> f64 {
     rad.to_degrees()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_have_five_significant_digits() {
+        assert_eq!(g4(18.32318), "18.323");
+        assert_eq!(g4(0.0082034), "0.0082034");
+        assert_eq!(g4(-1.5e-5), "-1.5000e-5");
+        assert_eq!(g4(2.0e7), "2.0000e7");
+        assert_eq!(g4(0.0), "0");
+        assert_eq!(g4o(None), "—");
+    }
+
+    #[test]
+    fn markdown_escapes_table_cells_and_embeds_plots() {
+        let mut r = ExampleReport::new("x", "t", "§1");
+        r.figure("max |s|", "1 | 2");
+        r.claim("a", "b", Verdict::Disagrees);
+        r.files = vec!["p.png".into(), "d.csv".into()];
+        let md = r.markdown();
+        assert!(md.contains("| max \\|s\\| | 1 \\| 2 |"), "{md}");
+        assert!(md.contains("| a | b | DISAGREES |"));
+        assert!(md.contains("![p.png](p.png)") && md.contains("- [d.csv](d.csv)"));
+        // Every example name is unique and has a registry entry findable by name.
+        let names: Vec<&str> = registry().iter().map(|e| e.name).collect();
+        let mut sorted = names.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), names.len());
+        assert!(names.iter().all(|n| find(n).is_some()) && find("nope").is_none());
+    }
+}

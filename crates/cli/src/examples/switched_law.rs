@@ -409,8 +409,9 @@ pub fn run(dir: &Path) -> anyhow::Result<ExampleReport> {
          the switched term subtracts from ξ most of the time (s(k+1) = SH ξ(k) − η sign(s(k)), checked above to \
          rounding). Against the worst-case ξ — the same bound 0.05, with the sign that hurts — the linear law wins: \
          from every visited state its worst-case ΔV is smaller by exactly 2·0.05·η + η²/HᵀPH, and its worst-case |Sx| \
-         by η, as the proofs predict. (max V along a trajectory is not what the propositions bound; the one-step \
-         adversary used here is not the worst case for it.)"
+         by η, as the proofs predict. (The maximum ΔV over a worst-case run is the same for small η because it occurs \
+         at k = 0, where S x = 0 and the switched term is off; max V along a trajectory is not what the propositions \
+         bound, and the one-step adversary used here is not the worst case for it.)"
             .into(),
     );
     rep.files = out.files;
