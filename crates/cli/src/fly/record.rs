@@ -10,7 +10,7 @@
 //! ```
 //! One row per controller sample; numbers are written in Rust's shortest round-trip form, so a
 //! value read back is bit-for-bit the value written. The pilot input is `stick` and `noise_on`;
-//! everything else follows from them and the spec, which is why [`replay`] reproduces a flight
+//! everything else follows from them and the spec, which is why [`replay_recording`] reproduces a flight
 //! exactly (same binary, same arithmetic; the noise generator is seeded by the spec).
 //!
 //! # Pilot script (CSV)
