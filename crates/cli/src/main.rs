@@ -43,6 +43,8 @@ enum Command {
     Trim(odsmc_cli::commands::trim::Args),
     /// Monte Carlo check of the robustness bound ρ₁ (sharded, parallel); `sweep merge` joins shards.
     Sweep(odsmc_cli::commands::sweep::Args),
+    /// Benchmark suite: COMPleib and thesis plants, A1/A2, static/dynamic ρ₁, timings → benchmarks/results.md.
+    BenchSuite(odsmc_cli::commands::bench_suite::Args),
 }
 
 fn main() -> ExitCode {
@@ -59,6 +61,7 @@ fn main() -> ExitCode {
         Command::Replay(a) => odsmc_cli::commands::replay::run(a),
         Command::Trim(a) => odsmc_cli::commands::trim::run(a),
         Command::Sweep(a) => odsmc_cli::commands::sweep::run(a),
+        Command::BenchSuite(a) => odsmc_cli::commands::bench_suite::run(a),
     };
     match result {
         Ok(code) => code,

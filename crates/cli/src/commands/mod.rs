@@ -2,6 +2,7 @@
 //! `pub fn run(args: Args) -> anyhow::Result<std::process::ExitCode>`.
 
 pub mod analyze;
+pub mod bench_suite;
 pub mod design;
 pub mod example;
 pub mod export;
