@@ -35,7 +35,7 @@ fn loopback_flight_timing_recording_and_exact_replay() {
     let (tx, rx) = mpsc::channel();
     let mut opts = RealtimeOptions::new(record.clone());
     opts.duration_s = Some(2.0);
-    opts.linger = Duration::from_millis(300);
+    opts.linger = Duration::from_secs(1);
     opts.on_ready = Some(Box::new(move |a| tx.send(a).unwrap()));
     // The cockpit stand-in: stick to 0.5 at once, then poll the state every 20 ms.
     let client = std::thread::spawn(move || {
