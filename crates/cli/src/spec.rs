@@ -355,7 +355,7 @@ fn sys_err(path: &str, e: &odsmc_lti::LtiError) -> SpecError {
     match e {
         odsmc_lti::LtiError::DimensionMismatch { matrix, expected, found } => SpecError::Invalid {
             path: path.into(),
-            key: if matrix.ends_with("names") { format!("plant.{matrix}") } else { format!("plant.{matrix}") },
+            key: format!("plant.{matrix}"),
             problem: format!("wrong size: expected {expected}, found {found}"),
         },
         other => SpecError::Invalid { path: path.into(), key: "plant".into(), problem: other.to_string() },

@@ -269,7 +269,7 @@ fn certified_mu(bp: &BoundProblem<'_>, p1: &Mat<f64>, p2: &Mat<f64>) -> Result<(
     let qt = sym_part((&pt - gc.transpose() * &pt * gc).as_ref());
     let rqr = sym_part((bp.r.transpose() * &qt * bp.r).as_ref());
     let lmin = min_eig_sym(rqr.as_ref())?;
-    if !(lmin > 0.0) {
+    if lmin.is_nan() || lmin <= 0.0 {
         return Err(DesignError::Robustness {
             section: bp.section.into(),
             detail: format!("the returned P̃ does not make Q̃ positive definite (λ_min(RᵀQ̃R) = {lmin:.3e})"),
@@ -372,7 +372,7 @@ pub fn static_bound(s: &SurfaceDesign, sys: &DesignSystem, normalisation: Normal
     let s_mat = &f * &s.form.l;
     let resid =
         max_abs_diff((h.transpose() * &p).as_ref(), s_mat.as_ref()) / frobenius(s_mat.as_ref()).max(f64::MIN_POSITIVE);
-    if !(qmin > 0.0) {
+    if qmin.is_nan() || qmin <= 0.0 {
         return Err(DesignError::Verification {
             what: "Q ≻ 0 (3.2.7)".into(),
             detail: format!("λ_min(Q) = {qmin:.3e}"),

@@ -139,11 +139,7 @@ pub fn scalar_k_intervals(form: &CanonicalForm) -> Result<Vec<(f64, f64)>> {
     let pa = Poly::charpoly(a.as_ref())?;
     let pab = Poly::charpoly((&a - &bc).as_ref())?;
     let d = pa.0.len() - 1;
-    let mut pn = vec![0.0; d + 1];
-    for i in 0..=d {
-        pn[i] = pab.0[i] - pa.0[i];
-    }
-    let pn = Poly(pn);
+    let pn = Poly(pab.0.iter().zip(&pa.0).map(|(x, y)| x - y).collect());
     let rho = |k: f64| -> f64 { spectral_radius((&a - k * &bc).as_ref()).unwrap_or(f64::INFINITY) };
     let nscale = pn.0.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
     if nscale <= 1e-14 * pa.0.iter().fold(0.0_f64, |m, c| m.max(c.abs())) {

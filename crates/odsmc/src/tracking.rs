@@ -223,7 +223,7 @@ pub fn design_tracking(
     // F with F2 = I (6.3.24) on y_a = col(x_c, x_r, y).
     let f_xc = &k1 * &phi;
     let f_xr = &k1 * &gamma2 + &kr;
-    let f_y = &k1 * &gamma1 - ts * &kr + &tinv;
+    let f_y = &k1 * &gamma1 - ts * &kr + tinv;
     let f_unit = hstack(&[f_xc.as_ref(), f_xr.as_ref(), f_y.as_ref()]);
     let f_ref = &k1 * &gamma3 + ts * &kr + sr;
     // Controller, state col(x_r, x_c).

@@ -26,8 +26,8 @@ fn step_response(p: &StateSpace, d: &Design, r: &[f64], steps: usize) -> Vec<f64
     let mut s = vec![0.0; c.order()];
     let mut y = vec![0.0; ny];
     for _ in 0..steps {
-        for i in 0..ny {
-            y[i] = (0..n).map(|j| p.c()[(i, j)] * x[j]).sum();
+        for (i, yi) in y.iter_mut().enumerate() {
+            *yi = (0..n).map(|j| p.c()[(i, j)] * x[j]).sum();
         }
         c.step(&mut xc, &y, r, &mut u, &mut s);
         x = (0..n)
