@@ -173,6 +173,9 @@ pub struct AutoReport {
     pub termination: Option<Termination>,
     /// Wall-clock time in seconds.
     pub elapsed: f64,
+    /// The parameters of the chosen start, packed row by row as in [`crate::codesign::BoundModel`]
+    /// (K; Fc then Γ; Ω then K1 then Kr).
+    pub start_theta: Vec<f64>,
 }
 
 impl AutoReport {
@@ -545,6 +548,7 @@ pub fn search_k(form: &CanonicalForm, opts: &AutoOptions) -> Result<AutoK> {
         sdp_solves: 0,
         termination: None,
         elapsed: 0.0,
+        start_theta: Vec::new(),
     };
     if d == 0 {
         // p = m: no design freedom (Remark 3.3.8); the zero check above decided.
@@ -658,6 +662,7 @@ pub fn search_k(form: &CanonicalForm, opts: &AutoOptions) -> Result<AutoK> {
         });
         report.sliding_radius = *v;
         report.elapsed = t0.elapsed().as_secs_f64();
+        report.start_theta = x.clone();
         return Ok(AutoK { k: unpack(x), spectral_radius: *v, evaluations, report });
     };
     let model = crate::codesign::BoundModel::static_surface(form, norm);
@@ -666,6 +671,7 @@ pub fn search_k(form: &CanonicalForm, opts: &AutoOptions) -> Result<AutoK> {
     let runs = run_codesigns(&model, &cands, opts);
     let chosen = runs.best.unwrap_or(0);
     let theta = runs.thetas[chosen].clone();
+    report.start_theta = cands[chosen].1.clone();
     report.mu_start = runs.starts[chosen].mu_start;
     report.mu = runs.starts[chosen].mu;
     report.starts = runs.starts;
@@ -709,6 +715,7 @@ pub fn improve_k(form: &CanonicalForm, k0: MatRef<'_, f64>, opts: &AutoOptions) 
         sdp_solves: runs.sdp,
         termination: runs.termination,
         elapsed: t0.elapsed().as_secs_f64(),
+        start_theta: pack(&[k0]),
     };
     Ok((Mat::from_fn(m, r, |i, j| theta[i * r + j]), report))
 }
@@ -809,6 +816,7 @@ fn finish_dynamic(
         sdp_solves: runs.sdp,
         termination: runs.termination,
         elapsed: t0.elapsed().as_secs_f64(),
+        start_theta: cands[chosen].1.clone(),
     };
     Ok((theta, report))
 }
@@ -1004,6 +1012,7 @@ pub fn resolve(plant: &StateSpace, req: &DesignRequest) -> Result<(DesignRequest
                         sdp_solves: 0,
                         termination: None,
                         elapsed: t0.elapsed().as_secs_f64(),
+                        start_theta: pack(&[k0.as_ref()]),
                     };
                     (k0, rep)
                 }
@@ -1058,5 +1067,70 @@ pub fn resolve(plant: &StateSpace, req: &DesignRequest) -> Result<(DesignRequest
         }
     };
     out.auto = None;
+    let (out, report) = keep_better(plant, out, report);
     Ok((out, Some(report)))
+}
+
+/// The resolved request with its gains replaced by θ (packed as in the report's `start_theta`);
+/// `None` if the layout does not match.
+fn with_theta(out: &DesignRequest, theta: &[f64]) -> Option<DesignRequest> {
+    let mut r = out.clone();
+    let mut off = 0usize;
+    let mut take = |m: &Mat<f64>| -> Option<Mat<f64>> {
+        let (a, b) = (m.nrows(), m.ncols());
+        if off + a * b > theta.len() {
+            return None;
+        }
+        let x = Mat::from_fn(a, b, |i, j| theta[off + i * b + j]);
+        off += a * b;
+        Some(x)
+    };
+    match (&out.surface, &out.fc, &out.gamma, &out.omega, &out.surface_gains) {
+        (SurfaceChoice::K(k), ..) if matches!(out.method, Method::Static | Method::StaticIntegral) => {
+            r.surface = SurfaceChoice::K(take(k)?);
+        }
+        (_, Some(GainChoice::Matrix(f)), Some(GainChoice::Matrix(g)), ..) if out.method == Method::Dynamic => {
+            r.fc = Some(GainChoice::Matrix(take(f)?));
+            r.gamma = Some(GainChoice::Matrix(take(g)?));
+        }
+        (.., Some(GainChoice::Matrix(o)), Some(SurfaceGains::Matrices { k1, kr })) => {
+            r.omega = Some(GainChoice::Matrix(take(o)?));
+            let (k1, kr) = (take(k1)?, take(kr)?);
+            r.surface_gains = Some(SurfaceGains::Matrices { k1, kr });
+        }
+        _ => return None,
+    }
+    (off == theta.len()).then_some(r)
+}
+
+/// Designs the chosen start and the result with the full pipeline and keeps the better of the
+/// two. The co-design certifies its iterates on its own rebuild of G̃c; where the SDP is badly
+/// conditioned (§7.3, H2 ≈ 10⁻³) the pipeline's μ can differ from it in the third digit, and this
+/// keeps the promise "never worse than the start" in the numbers the design reports.
+fn keep_better(plant: &StateSpace, out: DesignRequest, mut report: AutoReport) -> (DesignRequest, AutoReport) {
+    if out.robustness.is_none() || report.start_theta.is_empty() {
+        return (out, report);
+    }
+    let Some(start) = with_theta(&out, &report.start_theta) else { return (out, report) };
+    let same = match (&start.surface, &out.surface) {
+        (SurfaceChoice::K(a), SurfaceChoice::K(b)) if start.fc.is_none() && start.omega.is_none() => a == b,
+        _ => {
+            start.fc == out.fc
+                && start.gamma == out.gamma
+                && start.omega == out.omega
+                && start.surface_gains == out.surface_gains
+        }
+    };
+    if same {
+        return (out, report);
+    }
+    let mu = |r: &DesignRequest| crate::design::design(plant, r).ok().and_then(|d| d.robustness.map(|b| b.mu));
+    match (mu(&start), mu(&out)) {
+        (Some(a), Some(b)) if a < b => {
+            report.mu = Some(a);
+            (start, report)
+        }
+        (Some(_), None) => (start, report),
+        _ => (out, report),
+    }
 }

@@ -43,10 +43,13 @@
 //! P̃ and in μ gives linear equations for them: with X = R Z₁ Rᵀ,
 //!
 //! ```text
-//! [X − G̃c X G̃cᵀ]₁₁ = 0,    [X]₂₂ = H2 Z₂ H2ᵀ,    tr Z₂ = 1,
+//! [X − G̃c X G̃cᵀ]₁₁ = 0,    [X]₂₂ = H2 Z₂ H2ᵀ,    tr Z₂ = 1,    ⟨Z₁, NᵀN⟩ = μ (no duality gap),
 //! ```
 //!
-//! solved by least squares; a small residual and A, B ⪰ 0 confirm the dual. When the active
+//! solved by least squares; a small residual and A, B ⪰ 0 confirm the dual. (The last equation
+//! matters for badly conditioned SDPs, e.g. §7.3 with H2 ≈ 10⁻³: the interior-point P̃ is then
+//! accurate in μ but not in its flat directions, and without it the recovered Z₁ is off by the
+//! relative duality gap, which goes straight into the gradient.) When the active
 //! eigenvalue is simple this gives A = λ_max(H2ᵀP̃2H2), the rank-one formula above (at the
 //! normalised optimum with N = I, w = v and ⟨Z₁, NᵀN⟩ = μ, the dual objective). At the optimum of
 //! the SDP the active eigenvalues are often double (the majorant is then not differentiable, and
@@ -529,10 +532,16 @@ impl BoundModel {
         let gtop = gc.as_ref().subrows(0, n1);
         let pairs = |k: usize| -> Vec<(usize, usize)> { (0..k).flat_map(|a| (a..k).map(move |b| (a, b))).collect() };
         let (pa, pb) = (pairs(k), pairs(kh));
-        let neq = n1 * (n1 + 1) / 2 + m * (m + 1) / 2 + 1;
+        // Rows: [X − G̃cXG̃cᵀ]₁₁ = 0, [X]₂₂ − H2Z₂H2ᵀ = 0, tr Z₂ = 1, and strong duality
+        // ⟨Z₁, NᵀN⟩ = μ (scaled by 1/μ). Without the last row an inexact primal leaves the scale of
+        // Z₁ poorly determined, and the gradient inherits the error of the duality gap.
+        let neq = n1 * (n1 + 1) / 2 + m * (m + 1) / 2 + 2;
         let mut jac = Mat::<f64>::zeros(neq, pa.len() + pb.len());
         let mut rhs = Mat::<f64>::zeros(neq, 1);
+        rhs[(neq - 2, 0)] = 1.0;
         rhs[(neq - 1, 0)] = 1.0;
+        let mu = parts.lam_h * parts.lam_n;
+        let ntn = self.nsel.transpose() * &self.nsel;
         let outer = |x: MatRef<'_, f64>, a: usize, b: usize| -> Mat<f64> {
             let (xa, xb) = (x.subcols(a, 1), x.subcols(b, 1));
             if a == b { xa * xa.transpose() } else { xa * xb.transpose() + xb * xa.transpose() }
@@ -553,6 +562,12 @@ impl BoundModel {
                     row += 1;
                 }
             }
+            let z = outer(w.as_ref(), a, b);
+            jac[(neq - 1, col)] = (0..z.nrows())
+                .flat_map(|i| (0..z.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| z[(i, j)] * ntn[(i, j)])
+                .sum::<f64>()
+                / mu;
         }
         for (c, &(a, b)) in pb.iter().enumerate() {
             let col = pa.len() + c;
@@ -565,7 +580,7 @@ impl BoundModel {
                     row += 1;
                 }
             }
-            jac[(neq - 1, col)] = if a == b { 1.0 } else { 0.0 };
+            jac[(neq - 2, col)] = if a == b { 1.0 } else { 0.0 };
         }
         let (us, sv, vs) = odsmc_lti::linalg::svd_full(jac.as_ref()).ok()?;
         let smax = sv.first().copied().unwrap_or(0.0);
