@@ -78,7 +78,11 @@ fn models_reproduce_the_closed_loops_of_the_design_modules() {
         // Same matrices, same SDP: the same certified μ as the design.
         assert_eq!(model.certify(&th).unwrap().mu, d.robustness.as_ref().unwrap().mu);
     }
-    for (p, req) in [(hirm_m03(), hirm_tracking())] {
+    let mut pvtol_req = DesignRequest::new(Method::DynamicIntegral, SurfaceChoice::Default);
+    pvtol_req.omega = Some(GainChoice::Poles(real(&[0.8, 0.82, 0.86, 0.88])));
+    pvtol_req.surface_gains = Some(SurfaceGains::Poles(real(&[0.8, 0.85, 0.875, 0.825, 0.9, 0.95])));
+    pvtol_req.robustness = None;
+    for (p, req) in [(hirm_m03(), hirm_tracking()), (pvtol(0.9), pvtol_req)] {
         let ts = p.ts().unwrap();
         let d = design(&p, &req).unwrap();
         let Details::Tracking(x) = &d.details else { unreachable!() };
