@@ -223,7 +223,28 @@ pub fn default_dynamic_poles(q: usize) -> (Vec<c64>, Vec<c64>) {
     (f(0.5, 0.4), f(0.1, 0.3))
 }
 
+/// Removes solver timings (", 12.3 ms") from a message, so that the notes are deterministic.
+fn scrub_times(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    let mut rest = s;
+    while let Some(i) = rest.find(", ") {
+        let tail = &rest[i + 2..];
+        let num = tail.chars().take_while(|c| c.is_ascii_digit() || *c == '.').count();
+        let ends = tail[num..].strip_prefix(" ms").is_some_and(|r| !r.starts_with(|c: char| c.is_alphanumeric()));
+        if num > 0 && ends {
+            out.push_str(&rest[..i]);
+            rest = &tail[num + 3..];
+        } else {
+            out.push_str(&rest[..i + 2]);
+            rest = tail;
+        }
+    }
+    out.push_str(rest);
+    out
+}
+
 fn short(e: &str) -> String {
+    let e = scrub_times(e);
     let one = e.lines().next().unwrap_or("").trim();
     if one.chars().count() > 200 { format!("{}…", one.chars().take(200).collect::<String>()) } else { one.into() }
 }
@@ -597,6 +618,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn solver_times_are_scrubbed() {
+        assert_eq!(scrub_times("Clarabel X, 19 iterations, 49.1 ms, status Y"), "Clarabel X, 19 iterations, status Y");
+        assert_eq!(scrub_times("a, 3 ms"), "a");
+        assert_eq!(scrub_times("a, b, 3 mss"), "a, b, 3 mss");
+    }
 
     #[test]
     fn sample_time_rule() {
