@@ -228,7 +228,8 @@ pub fn pinv(a: MatRef<'_, f64>) -> anyhow::Result<Mat<f64>> {
 
 /// ‖T(e^{jω})‖₂ of T(z) = N (zI − A)⁻¹ B, with the complex solve written as the real system
 /// [[cI − A, −sI], [sI, cI − A]] col(X_r, X_i) = col(B, 0) (z = c + js) and σ_max(T) taken as
-/// σ_max([[T_r, −T_i], [T_i, T_r]]) (the real form doubles each singular value of T).
+/// σ_max([[T_r, −T_i], [T_i, T_r]]) (the real form doubles each singular value of T), computed
+/// as √λ_max of its Gram matrix.
 fn gain_at(a: MatRef<'_, f64>, b: MatRef<'_, f64>, n: MatRef<'_, f64>, w: f64) -> anyhow::Result<f64> {
     let nx = a.nrows();
     let m = b.ncols();
@@ -245,7 +246,18 @@ fn gain_at(a: MatRef<'_, f64>, b: MatRef<'_, f64>, n: MatRef<'_, f64>, w: f64) -
     }
     let mut rhs = Mat::<f64>::zeros(2 * nx, m);
     rhs.as_mut().submatrix_mut(0, 0, nx, m).copy_from(b);
-    let x = odsmc_lti::linalg::solve("zI − A_cl", big.as_ref(), rhs.as_ref(), "frequency response")?;
+    // LU with partial pivoting directly: the real form has every singular value twice, on which
+    // the SVD behind `linalg::solve`'s condition check can fail to converge (faer 0.24). The loop
+    // is stable, so zI − A is nonsingular on the unit circle; a non-finite or inaccurate solution
+    // is still caught below.
+    use faer::linalg::solvers::Solve;
+    let x = big.partial_piv_lu().solve(&rhs);
+    let resid = odsmc_lti::linalg::frobenius((&big * &x - &rhs).as_ref());
+    let scale = odsmc_lti::linalg::frobenius(big.as_ref()) * odsmc_lti::linalg::frobenius(x.as_ref())
+        + odsmc_lti::linalg::frobenius(rhs.as_ref());
+    if !(resid.is_finite() && resid <= 1e-10 * scale) {
+        bail!("zI − A_cl is numerically singular at ω = {w} (a closed-loop pole on the unit circle?)");
+    }
     let tr = n * x.as_ref().subrows(0, nx);
     let ti = n * x.as_ref().subrows(nx, nx);
     let nz = n.nrows();
@@ -254,7 +266,10 @@ fn gain_at(a: MatRef<'_, f64>, b: MatRef<'_, f64>, n: MatRef<'_, f64>, w: f64) -
     t.as_mut().submatrix_mut(0, m, nz, m).copy_from(-&ti);
     t.as_mut().submatrix_mut(nz, 0, nz, m).copy_from(&ti);
     t.as_mut().submatrix_mut(nz, m, nz, m).copy_from(&tr);
-    Ok(odsmc_lti::linalg::norm2(t.as_ref())?)
+    // σ_max² = λ_max(tᵀt): the symmetric eigenvalue routine handles the real form of a scalar
+    // T (a scaled rotation, two equal singular values) that faer's SVD does not converge on.
+    let gram = sym_part((t.transpose() * &t).as_ref());
+    Ok(max_eig_sym(gram.as_ref())?.max(0.0).sqrt())
 }
 
 /// Frequency grid of [`small_gain_radius`]: points on [0, π].

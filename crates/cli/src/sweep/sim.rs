@@ -191,14 +191,20 @@ impl Prepared {
             Some(c) => {
                 let w = lp.b.transpose() * &c.p;
                 let m = odsmc_lti::linalg::sym_part((&w * &lp.b).as_ref());
-                // M is symmetric positive definite: its SVD is its eigendecomposition.
-                let (u, s, _) = svd_full(m.as_ref())?;
+                // Symmetric eigendecomposition (faer returns ascending eigenvalues; reorder
+                // to non-increasing, as `trust_region_max` expects).
+                let evd = m
+                    .as_ref()
+                    .self_adjoint_eigen(faer::Side::Lower)
+                    .map_err(|e| anyhow::anyhow!("eigendecomposition of BᵀPB failed: {e:?}"))?;
                 let mm = lp.m;
+                let (u, s) = (evd.U(), evd.S().column_vector());
+                let order: Vec<usize> = (0..mm).rev().collect();
                 Some(LyapData {
                     p: Dense::from(c.p.as_ref()),
                     w: Dense::from(w.as_ref()),
-                    d: s,
-                    v: (0..mm).map(|i| (0..mm).map(|k| u[(i, k)]).collect()).collect(),
+                    d: order.iter().map(|&k| s[k].max(0.0)).collect(),
+                    v: (0..mm).map(|i| order.iter().map(|&k| u[(i, k)]).collect()).collect(),
                 })
             }
             None => None,
