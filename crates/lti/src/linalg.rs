@@ -163,15 +163,28 @@ pub fn max_abs_diff(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> f64 {
 }
 
 /// Singular values in non-increasing order (empty for an empty matrix).
+///
+/// faer's SVD (0.24) can fail to converge on some matrices with repeated singular values; in that
+/// case the singular values are taken as the square roots of the eigenvalues of the Gram matrix
+/// (AᵀA or AAᵀ, the smaller), which is backward stable for the large ones and resolves the small
+/// ones only down to ≈ √ε·σ_max — enough for rank and conditioning decisions above that level.
 pub fn singular_values(m: MatRef<'_, f64>) -> Result<Vec<f64>> {
     if m.nrows() == 0 || m.ncols() == 0 {
         return Ok(Vec::new());
     }
     check_finite("singular value argument", m)?;
-    m.singular_values().map_err(|e| LtiError::NoConvergence {
-        algorithm: "singular value decomposition".into(),
-        detail: format!("{e:?}"),
-    })
+    match m.singular_values() {
+        Ok(s) => Ok(s),
+        Err(e) => {
+            let gram = if m.nrows() >= m.ncols() { m.transpose() * m } else { m * m.transpose() };
+            let mut ev = gram.as_ref().self_adjoint_eigenvalues(Side::Lower).map_err(|_| LtiError::NoConvergence {
+                algorithm: "singular value decomposition".into(),
+                detail: format!("{e:?}, and the Gram-matrix fallback failed too"),
+            })?;
+            ev.reverse();
+            Ok(ev.into_iter().map(|x| x.max(0.0).sqrt()).collect())
+        }
+    }
 }
 
 /// Spectral norm σ_max (0 for an empty matrix).

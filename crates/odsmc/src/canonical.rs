@@ -207,6 +207,13 @@ pub(crate) fn fictitious_output(g: MatRef<'_, f64>, h: MatRef<'_, f64>, c: MatRe
             ),
         });
     }
+    if rank(h, None)? < m {
+        return Err(DesignError::Dimensions {
+            reason: format!(
+                "H must have full column rank m = {m} (§3.2: the input distribution matrix is full rank); remove the redundant inputs"
+            ),
+        });
+    }
     let ginv = inverse("G", g, "assumption A1 (§3.3)").map_err(|e| match e {
         odsmc_lti::LtiError::Singular { rcond, .. } => DesignError::AssumptionA1 { rcond },
         other => other.into(),

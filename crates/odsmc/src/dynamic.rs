@@ -47,10 +47,26 @@ pub(crate) fn state_feedback(key: &str, a: MatRef<'_, f64>, b: MatRef<'_, f64>, 
             reason: format!("{} poles needed, {} given", a.nrows(), poles.len()),
         });
     }
-    if b.nrows() == b.ncols() && poles.iter().all(|z| z.im == 0.0) && rcond(b)? > 1e-12 {
-        return Ok(odsmc_lti::place::place_diagonal(a, b, poles)?.k);
+    let k = if b.nrows() == b.ncols() && poles.iter().all(|z| z.im == 0.0) && rcond(b)? > 1e-12 {
+        odsmc_lti::place::place_diagonal(a, b, poles)?.k
+    } else {
+        odsmc_lti::place::place(a, b, poles)?.k
+    };
+    // The placement verifies itself; re-check against the request in absolute terms, because an
+    // ill-conditioned placement can meet a tolerance relative to a huge ‖A − BK‖.
+    let achieved = eigenvalues((a.to_owned() - b * &k).as_ref())?;
+    let err = odsmc_lti::linalg::match_distance(&achieved, poles);
+    if err > 1e-6_f64.max(1e-4 * poles.iter().map(|z| z.norm()).fold(0.0, f64::max)) {
+        return Err(DesignError::InvalidParameter {
+            key: key.into(),
+            reason: format!(
+                "pole placement is too ill-conditioned here: the gain places {} instead of {} (distance {err:.2e}); choose poles closer to the open-loop ones or give the gain explicitly",
+                crate::error::fmt_cs(&achieved),
+                crate::error::fmt_cs(poles)
+            ),
+        });
     }
-    Ok(odsmc_lti::place::place(a, b, poles)?.k)
+    Ok(k)
 }
 
 /// Output injection L with eig(A − L C) = poles (duality with [`state_feedback`]).

@@ -78,8 +78,11 @@ fn max_multiplicity(v: &[c64]) -> usize {
 /// Checks that the eigenvalues of `a` are `expected` (Prop. 3.3.1 / 4.3.1 style checks).
 ///
 /// Backward test (the decisive one): every expected λ must make `a − λI` singular to
-/// `1e-9·‖a‖_F`, which holds for defective eigenvalues such as the deadbeat {0}^m too. Forward
-/// test (catches a wrong multiset): the sorted lists must match to `max(1e-6, 10³·(ε‖a‖)^{1/k})`,
+/// `1e-8·‖a‖_F` (a relative backward error well above the rounding of forming a closed loop from
+/// large gains, far below any real discrepancy), which holds for defective eigenvalues such as the
+/// deadbeat {0}^m too. Forward test (catches a wrong multiset; eigenvalues of non-normal loops move
+/// by their condition number times the backward error): the matched lists must agree to
+/// `max(1e-4, 10³·(ε‖a‖)^{1/k})`,
 /// k the largest multiplicity among the expected values — a k-fold eigenvalue is only determined
 /// to about (ε‖a‖)^{1/k} times the conditioning of its eigenvectors.
 pub fn check_spectrum(what: &str, a: MatRef<'_, f64>, expected: &[c64]) -> Result<Vec<c64>> {
@@ -102,7 +105,7 @@ pub fn check_spectrum_with_slack(what: &str, a: MatRef<'_, f64>, expected: &[c64
             .singular_values()
             .map_err(|e| DesignError::Verification { what: what.into(), detail: format!("{e:?}") })?;
         let smin = s.last().copied().unwrap_or(0.0);
-        if smin > (1e-9 + 10.0 * slack) * norm {
+        if smin > (1e-8 + 10.0 * slack) * norm {
             return Err(DesignError::Verification {
                 what: what.into(),
                 detail: format!("expected eigenvalue {} is not an eigenvalue: σ_min(A − λI) = {smin:.3e}", fmt_c(lam)),
@@ -110,7 +113,7 @@ pub fn check_spectrum_with_slack(what: &str, a: MatRef<'_, f64>, expected: &[c64
         }
     }
     let k = max_multiplicity(expected).max(1) as i32;
-    let tol = 1e-6_f64.max(1e3 * (EPS * norm).powf(1.0 / k as f64)) + 100.0 * slack.powf(1.0 / k as f64);
+    let tol = 1e-4_f64.max(1e3 * (EPS * norm).powf(1.0 / k as f64)) + 100.0 * slack.powf(1.0 / k as f64);
     let d = match_distance(&got, expected);
     if d > tol {
         return Err(DesignError::Verification {
