@@ -40,7 +40,7 @@ use std::time::Instant;
 /// Arguments of `odsmc bench-suite`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The suite's manifest (TOML): a [compleib] table and [[thesis]] spec entries.
+    /// The suite's manifest (TOML): a `[compleib]` table and `[[thesis]]` spec entries.
     #[arg(long, default_value = "benchmarks/suite.toml", value_name = "FILE")]
     pub manifest: PathBuf,
     /// Directory for results.md and results.json (default: the manifest's directory).

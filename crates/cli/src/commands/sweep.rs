@@ -27,8 +27,8 @@ pub struct Args {
     /// `merge`: join shard outputs.
     #[command(subcommand)]
     pub sub: Option<Sub>,
-    /// Spec files (TOML with [plant] and [design]); each is a case, a plant family (a spec with a
-    /// [parameters] table) is one case per --param value.
+    /// Spec files (TOML with `[plant]` and `[design]`); each is a case, a plant family (a spec with a
+    /// `[parameters]` table) is one case per --param value.
     #[arg(value_name = "SPEC", required = true)]
     pub specs: Vec<PathBuf>,
     /// Levels ρ, comma-separated (absolute unless --relative).
