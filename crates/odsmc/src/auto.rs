@@ -206,7 +206,7 @@ impl AutoReport {
             _ => s += "; no robustness co-design",
         }
         s += &format!(
-            "; sliding radius {:.6} < {}; {:.1} ms",
+            "; sliding radius {:.8} < {}; {:.1} ms",
             self.sliding_radius,
             self.pole_radius,
             1e3 * self.elapsed
@@ -732,10 +732,11 @@ pub fn default_poles(k: usize, r: f64, lo: f64, hi: f64) -> Vec<c64> {
 }
 
 /// Poles of the default placement of the dynamic ODSMC (used by `--compare` and as an initial
-/// design of `auto = true`): σ(G11 − G12Fc) spread over [0.5r, 0.8r], σ(G11 − ΓC1) over
-/// [0.3r, 0.6r] (r = pole radius).
+/// design of `auto = true`): σ(G11 − G12Fc) spread over [0.55r, 0.85r], σ(G11 − ΓC1) over
+/// [0.2r, 0.5r] (r = pole radius); the two sets are disjoint, so the closed loop (Prop. 4.3.1)
+/// has no repeated pole.
 pub fn default_dynamic_poles(q: usize, r: f64) -> (Vec<c64>, Vec<c64>) {
-    (default_poles(q, r, 0.5, 0.8), default_poles(q, r, 0.3, 0.6))
+    (default_poles(q, r, 0.55, 0.85), default_poles(q, r, 0.2, 0.5))
 }
 
 /// LQR state feedback with all closed-loop poles inside the disk of radius α ≤ 1: the stabilising
