@@ -82,7 +82,9 @@ use odsmc_lti::{Mat, MatRef};
 pub struct CodesignOptions {
     /// Pole region: every iterate has ρ(G̃11) < `pole_radius` (default 1, stability).
     pub pole_radius: f64,
-    /// Budget of SDP solves (default 150; one solve takes about a millisecond for the thesis plants).
+    /// Budget of SDP solves (default 150; one solve takes about a millisecond for the thesis
+    /// plants). A solve is charged one unit per 20 interior-point iterations, so badly conditioned
+    /// SDPs get fewer solves.
     pub max_sdp: usize,
     /// Stop when an iteration lowers ln μ by less than this twice in a row (default 1e-6).
     pub tol: f64,
@@ -165,6 +167,8 @@ pub struct BoundModel {
     section: &'static str,
     dg: Vec<Mat<f64>>,
     dr: Vec<Mat<f64>>,
+    /// Set once a fast solve was slow or inaccurate: later solves use the rescaled configuration.
+    rescaled: std::cell::Cell<bool>,
 }
 
 fn unpack(theta: &[f64], off: usize, r: usize, c: usize) -> Mat<f64> {
@@ -186,7 +190,17 @@ pub fn pack(ms: &[MatRef<'_, f64>]) -> Vec<f64> {
 
 impl BoundModel {
     fn finish(kind: Kind, d: usize, n1: usize, h2: Mat<f64>, nsel: Mat<f64>, section: &'static str) -> Self {
-        let mut model = Self { kind, d, n1, h2, nsel, section, dg: Vec::new(), dr: Vec::new() };
+        let mut model = Self {
+            kind,
+            d,
+            n1,
+            h2,
+            nsel,
+            section,
+            dg: Vec::new(),
+            dr: Vec::new(),
+            rescaled: std::cell::Cell::new(false),
+        };
         let (dg, dr) = model.directions();
         model.dg = dg;
         model.dr = dr;
@@ -395,9 +409,10 @@ impl BoundModel {
         bound_sdp(gc.as_ref(), self.n1, self.h2.as_ref(), r.as_ref(), self.nsel.as_ref(), self.section)
     }
 
-    /// The bound SDP at θ with one solver configuration (unscaled, Clarabel's own 10⁻⁸
-    /// tolerances), its μ certified from the returned P̃ by the majorant formula; falls back to
-    /// [`BoundModel::certify`] when that P̃ certifies nothing. This is the evaluation of the
+    /// The bound SDP at θ with one solver configuration (unscaled with Clarabel's own 10⁻⁸
+    /// tolerances; for a badly scaled model, from its first slow solve on, rescaled with the tight
+    /// default tolerances), its μ certified from the returned P̃ by the majorant formula; falls
+    /// back to [`BoundModel::certify`] when that P̃ certifies nothing. This is the evaluation of the
     /// co-design iteration: a certified upper bound like every other, about ten times cheaper
     /// than the pipeline's when the SDP is badly scaled (the pipeline then runs all its
     /// configurations).
@@ -406,13 +421,14 @@ impl BoundModel {
     /// Those of [`bound_sdp`].
     pub fn certify_fast(&self, theta: &[f64]) -> Result<SdpBound> {
         let (gc, r) = self.eval(theta);
-        if let Some(b) = self.single_solve(&gc, &r) {
+        if let Some((b, _)) = self.single_solve(&gc, &r) {
             return Ok(b);
         }
         bound_sdp(gc.as_ref(), self.n1, self.h2.as_ref(), r.as_ref(), self.nsel.as_ref(), self.section)
     }
 
-    fn single_solve(&self, gc: &Mat<f64>, r: &Mat<f64>) -> Option<SdpBound> {
+    /// One solve: the certified bound and the interior-point iterations it took.
+    fn single_solve(&self, gc: &Mat<f64>, r: &Mat<f64>) -> Option<(SdpBound, u32)> {
         use odsmc_lmi::{Expr, LinearFunction, Problem, Settings, Status};
         let na = gc.nrows();
         let m = na - self.n1;
@@ -430,9 +446,30 @@ impl BoundModel {
         prob.pd("P̃1 ≻ 0", &Expr::from(&p1), 1e-9).ok()?;
         prob.pd("P̃2 ≻ 0", &Expr::from(&p2), 1e-9).ok()?;
         prob.minimize(&LinearFunction::scalar(&mu).ok()?).ok()?;
-        let settings =
-            Settings { rescale: false, tol_gap_abs: 1e-8, tol_gap_rel: 1e-8, tol_feas: 1e-8, ..Settings::default() };
-        let sol = prob.solve(&settings).ok()?;
+        // Unscaled with Clarabel's own 1e-8 tolerances: ~15 interior-point iterations on the
+        // well-scaled thesis examples. A badly scaled SDP (§7.3, H2 ≈ 1e-3) needs ~100 of them
+        // there and its point is too inaccurate for the dual; then the model switches for good to
+        // the rescaled configuration at the tight default tolerances (without refinement passes).
+        let fast = Settings {
+            rescale: false,
+            tol_gap_abs: 1e-8,
+            tol_gap_rel: 1e-8,
+            tol_feas: 1e-8,
+            max_iter: 40,
+            ..Settings::default()
+        };
+        let careful = Settings { rescale: true, refine_passes: 0, ..Settings::default() };
+        let sol = if self.rescaled.get() {
+            prob.solve(&careful).ok()?
+        } else {
+            match prob.solve(&fast) {
+                Ok(sol) if sol.info.iterations < fast.max_iter => sol,
+                _ => {
+                    self.rescaled.set(true);
+                    prob.solve(&careful).ok()?
+                }
+            }
+        };
         if matches!(sol.status, Status::Infeasible | Status::Unbounded) {
             return None;
         }
@@ -445,7 +482,7 @@ impl BoundModel {
         let certified = parts.lam_h * parts.lam_n;
         let solver_mu = sol.value(&mu).ok()?[(0, 0)];
         let optimal = sol.status.is_optimal() && (certified - solver_mu).abs() <= 1e-4 * solver_mu.abs();
-        Some(SdpBound { mu: certified, optimal, p_tilde1: v1, p_tilde2: v2 })
+        Some((SdpBound { mu: certified, optimal, p_tilde1: v1, p_tilde2: v2 }, sol.info.iterations))
     }
 
     fn parts(&self, gc: &Mat<f64>, r: &Mat<f64>, p1: &Mat<f64>, p2: &Mat<f64>) -> Option<Parts> {
@@ -923,13 +960,27 @@ fn descend(model: &BoundModel, theta0: &[f64], budget: usize, opts: &CodesignOpt
     };
     let start = Trial { x: theta0.to_vec(), f: mu0.ln(), g: g0.iter().map(|g| g / mu0).collect() };
     let r = opts.pole_radius;
+    // The budget is charged in units of 20 interior-point iterations (at least one per solve), so
+    // that a badly conditioned SDP (~100 iterations a solve, §7.3) gets proportionally fewer
+    // solves: a deterministic cap on the work instead of a wall-clock limit.
+    let mut cost = 1usize;
+    let mut exhausted = false;
     let mut eval = |th: &[f64]| -> Option<(f64, Vec<f64>)> {
+        if cost >= budget {
+            exhausted = true;
+            return None;
+        }
         let rad = model.sliding_radius(th);
         if rad.is_nan() || rad >= r || !model.admissible(th) {
             return None;
         }
         sdp += 1;
-        let b = model.certify_fast(th).ok()?;
+        // Trial points: the single-configuration solve only. A point where it fails is treated
+        // as inadmissible (the line search backtracks) instead of running the pipeline's slow
+        // multi-configuration fallback, which on badly conditioned SDPs costs 10–300 ms.
+        let (gc, rr) = model.eval(th);
+        let (b, iterations) = model.single_solve(&gc, &rr)?;
+        cost += (iterations as usize).div_ceil(20).max(1);
         let g = model.gradient(th, &b.p_tilde1, &b.p_tilde2)?;
         Some((b.mu.ln(), g.iter().map(|x| x / b.mu).collect()))
     };
@@ -938,12 +989,13 @@ fn descend(model: &BoundModel, theta0: &[f64], budget: usize, opts: &CodesignOpt
         start,
         BfgsOptions { budget: budget.saturating_sub(1), stop_below: f64::NEG_INFINITY, tol: opts.tol, first_step: 0.1 },
     );
+    let termination = if exhausted { Termination::Budget } else { res.termination };
     Ok(Descent {
         mu: res.best.f.exp(),
         theta: res.best.x,
         mu_start: mu0,
         iterations: res.iterations,
-        termination: res.termination,
+        termination,
         sdp,
         history: res.history.iter().map(|f| f.exp()).collect(),
     })
