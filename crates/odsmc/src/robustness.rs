@@ -138,6 +138,9 @@ fn attempts() -> Vec<(&'static str, Settings)> {
     ]
 }
 
+/// Order of G̃c from which the solver ladder stops at the first certified bound.
+const LARGE: usize = 16;
+
 fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     let err = |e: LmiError| DesignError::Robustness { section: bp.section.into(), detail: e.to_string() };
     let na = bp.g_tilde_c.nrows();
@@ -156,9 +159,9 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     let hph = Expr::from(&p2).congruence(&bp.h2.to_owned()).map_err(err)?;
     let c2 = Expr::scaled_identity(&mu, m).map_err(err)?.minus(&hph).map_err(err)?;
     prob.psd("H2ᵀ P̃2 H2 ⪯ μ I", &c2, 0.0).map_err(err)?;
-    // P̃ ≻ 0 is implied by Q̃ ≻ 0 and the stability of G̃c; a tiny margin keeps it strict.
-    prob.pd("P̃1 ≻ 0", &Expr::from(&p1), 1e-9).map_err(err)?;
-    prob.pd("P̃2 ≻ 0", &Expr::from(&p2), 1e-9).map_err(err)?;
+    // P̃ ≻ 0 needs no cone of its own: with G̃11 Schur stable, P̃1 − G̃11ᵀP̃1G̃11 ⪰ 0 forces P̃1 ⪰ 0,
+    // and the (2,2) block of Q̃ then forces P̃2 ⪰ G̃12ᵀP̃1G̃12 ⪰ 0 (strictness is checked in
+    // `certified_mu`). Leaving the two cones out shrinks the interior-point KKT system.
     prob.minimize(&LinearFunction::scalar(&mu).map_err(err)?).map_err(err)?;
     let mut best: Option<(f64, BoundSolution)> = None;
     let mut log = Vec::new();
@@ -209,7 +212,9 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
         if certified.is_finite() && best.as_ref().is_none_or(|(b, _)| certified < *b) {
             best = Some((certified, cand));
         }
-        if optimal && certified.is_finite() {
+        // A confirmed optimum ends the ladder; so does any certified bound of a large problem,
+        // whose further attempts would cost minutes (the KKT system grows like n⁴).
+        if certified.is_finite() && (optimal || na >= LARGE) {
             break;
         }
     }
@@ -269,6 +274,13 @@ fn certified_mu(bp: &BoundProblem<'_>, p1: &Mat<f64>, p2: &Mat<f64>) -> Result<(
     let qt = sym_part((&pt - gc.transpose() * &pt * gc).as_ref());
     let rqr = sym_part((bp.r.transpose() * &qt * bp.r).as_ref());
     let lmin = min_eig_sym(rqr.as_ref())?;
+    let pmin = min_eig_sym(p1.as_ref())?.min(min_eig_sym(p2.as_ref())?);
+    if pmin.is_nan() || pmin <= 0.0 {
+        return Err(DesignError::Robustness {
+            section: bp.section.into(),
+            detail: format!("the returned P̃ is not positive definite (λ_min = {pmin:.3e})"),
+        });
+    }
     if lmin.is_nan() || lmin <= 0.0 {
         return Err(DesignError::Robustness {
             section: bp.section.into(),
