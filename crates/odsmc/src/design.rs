@@ -202,6 +202,55 @@ fn plant_system(plant: &StateSpace) -> DesignSystem {
     }
 }
 
+/// What the two compensator-based methods (Ch. 4 and Ch. 6) hand to [`Design`].
+struct CompensatorParts {
+    controller: Controller,
+    closed_loop_poles: Vec<c64>,
+    canonical: CanonicalForm,
+    /// F with F2 (F̃) = I.
+    f_unit: Mat<f64>,
+    /// Order of G̃11 inside G̃c: the sliding motion's poles are its eigenvalues.
+    sliding_block: usize,
+    g_tilde_c: Mat<f64>,
+}
+
+impl CompensatorParts {
+    fn into_design(
+        self,
+        method: Method,
+        plant: &StateSpace,
+        robustness: Option<Result<Robustness>>,
+        tracking: Option<TrackingData>,
+        details: Details,
+    ) -> Result<Design> {
+        let (robustness, robustness_error) = split(robustness);
+        let f = match &robustness {
+            Some(r) => &r.f2 * &self.f_unit,
+            None => self.f_unit,
+        };
+        let k = self.sliding_block;
+        Ok(Design {
+            method,
+            controller: self.controller,
+            closed_loop_poles: self.closed_loop_poles,
+            sliding_poles: eigenvalues(self.g_tilde_c.as_ref().submatrix(0, 0, k, k))?,
+            canonical: self.canonical,
+            k: None,
+            k_intervals: None,
+            f,
+            system: plant_system(plant),
+            robustness,
+            robustness_error,
+            tracking,
+            boundary_layer: None,
+            fictitious_zeros: None,
+            details,
+            warnings: Vec::new(),
+            auto: None,
+        })
+    }
+}
+
 /// Splits an optional robustness result into the bound and the reason it failed.
 fn split(r: Option<Result<Robustness>>) -> (Option<Robustness>, Option<String>) {
     match r {
@@ -306,32 +355,16 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
             let d = design_dynamic(plant, fc, gamma, req.coordinates)?;
             warnings.extend(d.warnings.iter().cloned());
             let robustness = req.robustness.map(|_| robustness::dynamic_bound(&d));
-            let (robustness, robustness_error) = split(robustness);
-            let f = match &robustness {
-                Some(r) => &r.f2 * &d.f_unit,
-                None => d.f_unit.clone(),
-            };
             let q = n - m;
-            let sliding_poles = eigenvalues(d.g_tilde_c.as_ref().submatrix(0, 0, 2 * q, 2 * q))?;
-            Design {
-                method: req.method,
+            let parts = CompensatorParts {
                 controller: d.controller.clone(),
                 closed_loop_poles: d.closed_loop_poles.clone(),
-                sliding_poles,
                 canonical: d.form.clone(),
-                k: None,
-                k_intervals: None,
-                f,
-                system: plant_system(plant),
-                robustness,
-                robustness_error,
-                tracking: None,
-                boundary_layer: None,
-                fictitious_zeros: None,
-                details: Details::Dynamic(Box::new(d)),
-                warnings: Vec::new(),
-                auto: None,
-            }
+                f_unit: d.f_unit.clone(),
+                sliding_block: 2 * q,
+                g_tilde_c: d.g_tilde_c.clone(),
+            };
+            parts.into_design(req.method, plant, robustness, None, Details::Dynamic(Box::new(d)))?
         }
         Method::DynamicIntegral => {
             let omega = req
@@ -345,38 +378,21 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
             let d = design_tracking(plant, omega, gains, &sr, req.coordinates)?;
             warnings.extend(d.warnings.iter().cloned());
             let robustness = req.robustness.map(|_| robustness::tracking_bound(&d));
-            let (robustness, robustness_error) = split(robustness);
-            let f = match &robustness {
-                Some(r) => &r.f2 * &d.f_unit,
-                None => d.f_unit.clone(),
-            };
             let tracking = TrackingData {
                 f_r: d.controller.d_r.clone(),
                 integrator_states: (0..m).collect(),
                 steady_state_surface_residual: 0.0,
                 tracking_residual: 0.0,
             };
-            let ng = d.g_tilde_c.nrows() - m;
-            let sliding_poles = eigenvalues(d.g_tilde_c.as_ref().submatrix(0, 0, ng, ng))?;
-            Design {
-                method: req.method,
+            let parts = CompensatorParts {
                 controller: d.controller.clone(),
                 closed_loop_poles: d.closed_loop_poles.clone(),
-                sliding_poles,
                 canonical: d.form.clone(),
-                k: None,
-                k_intervals: None,
-                f,
-                system: plant_system(plant),
-                robustness,
-                robustness_error,
-                tracking: Some(tracking),
-                boundary_layer: None,
-                fictitious_zeros: None,
-                details: Details::Tracking(Box::new(d)),
-                warnings: Vec::new(),
-                auto: None,
-            }
+                f_unit: d.f_unit.clone(),
+                sliding_block: d.g_tilde_c.nrows() - m,
+                g_tilde_c: d.g_tilde_c.clone(),
+            };
+            parts.into_design(req.method, plant, robustness, Some(tracking), Details::Tracking(Box::new(d)))?
         }
     };
     let mut design = design;
