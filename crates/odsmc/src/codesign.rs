@@ -210,13 +210,14 @@ impl BoundModel {
     /// The static surface of Ch. 3 (and Ch. 5 on the augmented system): θ = K (m×(p−m), row by
     /// row) in the coordinates of `form`; G̃c = [[Ḡ11 − Ḡ12 K L̄1, Ḡ12], [0, 0]] (3.3.13), linear
     /// in K; R = T̃ T̄ with T̃ = [I 0; K L̄1 I] (3.3.8) for `Normalisation::Original` (affine in K) or
-    /// R = I for `Canonical`; N = I (the bound is on the whole state, §3.3.5).
+    /// R = T̃ for `Canonical` (Q ⪰ I in the coordinates x̄ of the reported canonical form);
+    /// N = I (the bound is on the whole state, §3.3.5).
     pub fn static_surface(form: &CanonicalForm, normalisation: Normalisation) -> Self {
         let (n, m, p) = (form.n, form.m, form.p);
         let r = p - m;
         let t_bar = match normalisation {
             Normalisation::Original => Some(form.t_bar.clone()),
-            Normalisation::Canonical => None,
+            Normalisation::Canonical => Some(Mat::identity(n, n)),
         };
         let kind = Kind::Static { g11: form.g11().to_owned(), g12: form.g12().to_owned(), l1: form.l1(), t_bar, m, r };
         Self::finish(kind, m * r, n - m, form.h2.clone(), Mat::identity(n, n), "§3.3.5")

@@ -18,7 +18,8 @@
 //!
 //! Static designs (§3.3.5): z = x, the state of the design system, and the normalisation
 //! `Q ⪰ I` is imposed in the original coordinates (R = T̃ T̄, errata 4) or, as an explicit option,
-//! in the canonical coordinates x̃ (R = I) — the convention that reproduces §4.4.2's 0.0528.
+//! in the coordinates x̄ = T̄x of the reported canonical form (R = T̃; R = I for square plants) — the
+//! convention that reproduces §4.4.2's 0.0528.
 //! Dynamic designs (§4.3.3): z = x_p, the plant state in the plant's physical coordinates
 //! (errata 6).
 //!
@@ -39,7 +40,9 @@ use odsmc_lti::{Mat, MatRef};
 pub enum Normalisation {
     /// In the original coordinates of the design system: (T̃T̄)ᵀ Q̃ (T̃T̄) ⪰ I (default).
     Original,
-    /// In the canonical coordinates x̃: Q̃ ⪰ I (reproduces the 0.0528 of §4.4.2).
+    /// In the coordinates x̄ = T̄x of the reported canonical form (3.3.4): T̃ᵀQ̃T̃ ⪰ I, i.e. Q ⪰ I
+    /// for Q expressed in x̄ (for square plants T̃ = I and this is Q̃ ⪰ I, which reproduces the
+    /// 0.0528 of §4.4.2).
     Canonical,
 }
 
@@ -357,9 +360,10 @@ pub fn static_bound(s: &SurfaceDesign, sys: &DesignSystem, normalisation: Normal
         Normalisation::Original => {
             (mmap.clone(), "x, the state of the design system in its original coordinates".to_string())
         }
-        Normalisation::Canonical => {
-            (eye.clone(), "x̃ = T̃ T̄ x, the state in the canonical coordinates of (3.3.9)".to_string())
-        }
+        Normalisation::Canonical => (
+            s.t_tilde.clone(),
+            "x̄ = T̄ x, the state in the coordinates of the reported canonical form (3.3.4)".to_string(),
+        ),
     };
     let bp = BoundProblem {
         g_tilde_c: s.g_tilde_c.as_ref(),

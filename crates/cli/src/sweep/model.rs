@@ -184,11 +184,11 @@ pub fn build(plant: &StateSpace, d: &Design) -> anyhow::Result<UncertainLoop> {
         Method::Static | Method::StaticIntegral => {
             let canonical = d.robustness.as_ref().is_some_and(|r| r.normalisation == Normalisation::Canonical);
             let nw = match (&d.details, canonical) {
-                (Details::Static(s), true) => &s.t_tilde * &s.form.t_bar,
+                (Details::Static(s), true) => s.form.t_bar.clone(),
                 _ => Mat::identity(nx, nx),
             };
             let label = if canonical {
-                "x̃ = T̃T̄x, the design-system state in canonical coordinates"
+                "x̄ = T̄x, the design-system state in the coordinates of the reported canonical form"
             } else {
                 "x, the state of the design system in its original coordinates"
             };
