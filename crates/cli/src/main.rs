@@ -31,14 +31,14 @@ enum Command {
     Example(odsmc_cli::commands::example::Args),
     /// Export a design as a self-contained C99 module or a Rust module on odsmc-runtime.
     Export(odsmc_cli::commands::export::Args),
-    /// Serve the simulated DC-motor rig (§5.5.2) in real time over UDP to `odsmc run`.
-    Rig(odsmc_cli::commands::rig::Args),
-    /// Run a designed controller in real time against a plant over UDP (e.g. `odsmc rig`).
-    Run(odsmc_cli::commands::run::Args),
     /// Fly the F-16 (HIRM stand-in) with the §7.3 pitch ODSMC in real time from a browser cockpit.
     Fly(odsmc_cli::commands::fly::Args),
     /// Re-simulate a recorded flight (or fly a pilot script) and report the deviation.
     Replay(odsmc_cli::commands::replay::Args),
+    /// Serve the simulated DC-motor rig (§5.5.2) in real time over UDP to `odsmc run`.
+    Rig(odsmc_cli::commands::rig::Args),
+    /// Run a designed controller in real time against a plant over UDP (e.g. `odsmc rig`).
+    Run(odsmc_cli::commands::run::Args),
     /// Trim the nonlinear F-16 (HIRM stand-in) for straight flight at a speed and altitude.
     Trim(odsmc_cli::commands::trim::Args),
     /// Monte Carlo check of the robustness bound ρ₁ (sharded, parallel); `sweep merge` joins shards.
@@ -55,10 +55,10 @@ fn main() -> ExitCode {
         Command::Simulate(a) => odsmc_cli::commands::simulate::run(a),
         Command::Example(a) => odsmc_cli::commands::example::run(a),
         Command::Export(a) => odsmc_cli::commands::export::run(a),
-        Command::Rig(a) => odsmc_cli::commands::rig::run(a),
-        Command::Run(a) => odsmc_cli::commands::run::run(a),
         Command::Fly(a) => odsmc_cli::commands::fly::run(a),
         Command::Replay(a) => odsmc_cli::commands::replay::run(a),
+        Command::Rig(a) => odsmc_cli::commands::rig::run(a),
+        Command::Run(a) => odsmc_cli::commands::run::run(a),
         Command::Trim(a) => odsmc_cli::commands::trim::run(a),
         Command::Sweep(a) => odsmc_cli::commands::sweep::run(a),
         Command::BenchSuite(a) => odsmc_cli::commands::bench_suite::run(a),
