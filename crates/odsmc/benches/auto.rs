@@ -30,10 +30,6 @@ fn real(v: &[f64]) -> Vec<c64> {
     v.iter().map(|&x| c64::new(x, 0.0)).collect()
 }
 
-fn discrete(g: &[&[f64]], h: &[&[f64]], c: &[&[f64]], ts: f64) -> StateSpace {
-    StateSpace::discrete(mat(g), mat(h), mat(c), ts).unwrap()
-}
-
 struct Case {
     name: &'static str,
     plant: StateSpace,
@@ -60,39 +56,14 @@ fn run(plant: &StateSpace, req: &DesignRequest) -> (f64, f64, usize) {
 }
 
 fn main() {
-    let beaver = discrete(
-        &[
-            &[0.9729, 0.0200, -0.0945, 0.0095],
-            &[-1.1463, 0.8416, 0.1211, -0.0057],
-            &[0.1728, -0.0054, 0.9727, 0.0008],
-            &[-0.0574, 0.0920, 0.0262, 0.9998],
-        ],
-        &[&[-0.0008, 0.0174], &[-0.6082, 0.3055], &[-0.0771, -0.1958], &[-0.0320, 0.0139]],
-        &[&[0.0, 1.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0], &[0.0, 0.0, 0.0, 1.0]],
-        0.1,
-    );
-    let hirm08 = discrete(
-        &[&[0.9619, 0.0238, 0.0], &[-0.1374, 0.9730, 0.0], &[-0.0017, 0.0247, 1.0]],
-        &[&[-0.0143], &[-0.5528], &[-0.0069]],
-        &[&[-1.0, 0.0, 1.0], &[0.0, 1.0, 0.0]],
-        0.025,
-    );
-    let ss442 = discrete(&[&[0.0, 1.0], &[0.24, 0.2]], &[&[0.0], &[1.0]], &[&[1.0, 0.0]], 0.1);
-    let ss551 = discrete(&[&[0.0, 1.0], &[0.4, 0.2]], &[&[0.0], &[1.0]], &[&[1.5, 1.0]], 0.1);
-    let motor = discrete(
-        &[&[1.0, 0.0646, 0.0065], &[0.0, 0.6282, 0.0791], &[0.0, -0.3591, -0.043]],
-        &[&[0.0405], &[1.106], &[1.5651]],
-        &[&[1.0, 0.0, 0.0]],
-        0.03,
-    );
-    let hirm03 = StateSpace::continuous(
-        mat(&[&[-0.5430, 0.9826, 0.0], &[-1.0674, -0.4144, 0.0], &[0.0, 1.0, 0.0]]),
-        mat(&[&[-0.1114], &[-3.2599], &[0.0]]),
-        mat(&[&[0.0, 0.0, 1.0]]),
-    )
-    .unwrap()
-    .c2d(0.025)
-    .unwrap();
+    // The thesis plants, from the one copy of their data in odsmc-sim.
+    use odsmc_sim::models::{dc_motor, dh_beaver, hirm, sharav_schapiro};
+    let beaver = dh_beaver::discrete();
+    let hirm08 = hirm::mach08_discrete();
+    let ss442 = sharav_schapiro::example_4_4_2(0.1).unwrap();
+    let ss551 = sharav_schapiro::example_5_5_1();
+    let motor = dc_motor::identified();
+    let hirm03 = hirm::mach03_discrete();
     let st = |m: Method, s: SurfaceChoice| DesignRequest::new(m, s);
     let auto_k = |m: Method| DesignRequest::new(m, SurfaceChoice::Auto(AutoOptions::default()));
     let auto_dyn = |m: Method, sr: Option<Mat<f64>>| {

@@ -36,10 +36,6 @@ fn real(v: &[f64]) -> Vec<c64> {
     v.iter().map(|&x| c64::new(x, 0.0)).collect()
 }
 
-fn discrete(g: &[&[f64]], h: &[&[f64]], c: &[&[f64]], ts: f64) -> StateSpace {
-    StateSpace::discrete(mat(g), mat(h), mat(c), ts).unwrap()
-}
-
 fn randn(rng: &mut ChaCha8Rng, r: usize, c: usize) -> Mat<f64> {
     Mat::from_fn(r, c, |_, _| StandardNormal.sample(&mut *rng))
 }
@@ -141,54 +137,15 @@ fn main() {
     let header = "| case | n | m | p | method | μ | design, no LMI (ms) | design + verified LMI (ms) | LMI share |\n|---|---|---|---|---|---|---|---|---|";
     let _ = writeln!(out, "## Thesis examples\n\n{header}");
     println!("{header}");
-    let beaver = discrete(
-        &[
-            &[0.9729, 0.0200, -0.0945, 0.0095],
-            &[-1.1463, 0.8416, 0.1211, -0.0057],
-            &[0.1728, -0.0054, 0.9727, 0.0008],
-            &[-0.0574, 0.0920, 0.0262, 0.9998],
-        ],
-        &[&[-0.0008, 0.0174], &[-0.6082, 0.3055], &[-0.0771, -0.1958], &[-0.0320, 0.0139]],
-        &[&[0.0, 1.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0], &[0.0, 0.0, 0.0, 1.0]],
-        0.1,
-    );
-    let hirm08 = discrete(
-        &[&[0.9619, 0.0238, 0.0], &[-0.1374, 0.9730, 0.0], &[-0.0017, 0.0247, 1.0]],
-        &[&[-0.0143], &[-0.5528], &[-0.0069]],
-        &[&[-1.0, 0.0, 1.0], &[0.0, 1.0, 0.0]],
-        0.025,
-    );
-    let ss442 = discrete(&[&[0.0, 1.0], &[0.24, 0.2]], &[&[0.0], &[1.0]], &[&[1.0, 0.0]], 0.1);
-    let ss551 = discrete(&[&[0.0, 1.0], &[0.4, 0.2]], &[&[0.0], &[1.0]], &[&[1.5, 1.0]], 0.1);
-    let motor = discrete(
-        &[&[1.0, 0.0646, 0.0065], &[0.0, 0.6282, 0.0791], &[0.0, -0.3591, -0.043]],
-        &[&[0.0405], &[1.106], &[1.5651]],
-        &[&[1.0, 0.0, 0.0]],
-        0.03,
-    );
-    let hirm03 = StateSpace::continuous(
-        mat(&[&[-0.5430, 0.9826, 0.0], &[-1.0674, -0.4144, 0.0], &[0.0, 1.0, 0.0]]),
-        mat(&[&[-0.1114], &[-3.2599], &[0.0]]),
-        mat(&[&[0.0, 0.0, 1.0]]),
-    )
-    .unwrap()
-    .c2d(0.025)
-    .unwrap();
-    let pvtol = {
-        let mut a = Mat::<f64>::zeros(6, 6);
-        a[(0, 3)] = 1.0;
-        a[(1, 4)] = 1.0;
-        a[(2, 5)] = 1.0;
-        a[(3, 2)] = -9.81;
-        let mut b = Mat::<f64>::zeros(6, 2);
-        b[(3, 0)] = 0.9;
-        b[(4, 1)] = 1.0;
-        b[(5, 0)] = 1.0;
-        let mut c = Mat::<f64>::zeros(2, 6);
-        c[(0, 0)] = 1.0;
-        c[(1, 1)] = 1.0;
-        StateSpace::continuous(a, b, c).unwrap().c2d(0.2).unwrap()
-    };
+    // The thesis plants, from the one copy of their data in odsmc-sim.
+    use odsmc_sim::models::{dc_motor, dh_beaver, hirm, sharav_schapiro};
+    let beaver = dh_beaver::discrete();
+    let hirm08 = hirm::mach08_discrete();
+    let ss442 = sharav_schapiro::example_4_4_2(0.1).unwrap();
+    let ss551 = sharav_schapiro::example_5_5_1();
+    let motor = dc_motor::identified();
+    let hirm03 = hirm::mach03_discrete();
+    let pvtol = odsmc_sim::models::pvtol::Pvtol::new(0.9).linearise().c2d(0.2).unwrap();
     let mut cases = Vec::new();
     cases.push(Case {
         name: "§3.4 DH-Beaver".into(),

@@ -3,10 +3,11 @@
 
 use odsmc::design::{Design, DesignRequest, Method, design};
 use odsmc::dynamic::GainChoice;
-use odsmc::lti::{Mat, StateSpace, c64};
+use odsmc::lti::{Mat, c64};
 use odsmc::robustness::Normalisation;
 use odsmc::surface::SurfaceChoice;
 use odsmc::tracking::SurfaceGains;
+use odsmc_sim::models::{dc_motor, dh_beaver, hirm, pvtol, sharav_schapiro};
 
 fn m(rows: &[&[f64]]) -> Mat<f64> {
     Mat::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j])
@@ -38,23 +39,13 @@ fn show(name: &str, printed: &str, d: Result<Design, odsmc::DesignError>) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let beaver = StateSpace::discrete(
-        m(&[
-            &[0.9729, 0.0200, -0.0945, 0.0095],
-            &[-1.1463, 0.8416, 0.1211, -0.0057],
-            &[0.1728, -0.0054, 0.9727, 0.0008],
-            &[-0.0574, 0.0920, 0.0262, 0.9998],
-        ]),
-        m(&[&[-0.0008, 0.0174], &[-0.6082, 0.3055], &[-0.0771, -0.1958], &[-0.0320, 0.0139]]),
-        m(&[&[0.0, 1.0, 0.0, 0.0], &[0.0, 0.0, 1.0, 0.0], &[0.0, 0.0, 0.0, 1.0]]),
-        0.1,
-    )?;
+    let beaver = dh_beaver::discrete();
     show(
         "§3.4 Beaver, static",
         "μ = 1.0210 (not optimal)",
         design(&beaver, &DesignRequest::new(Method::Static, SurfaceChoice::SlidingPoles(real(&[0.9, 0.95])))),
     );
-    let ss442 = StateSpace::discrete(m(&[&[0.0, 1.0], &[0.24, 0.2]]), m(&[&[0.0], &[1.0]]), m(&[&[1.0, 0.0]]), 0.1)?;
+    let ss442 = sharav_schapiro::example_4_4_2(0.1)?;
     let mut r = DesignRequest::new(Method::Static, SurfaceChoice::Default);
     r.robustness = Some(Normalisation::Canonical);
     show("§4.4.2 static (canonical Q̃ ⪰ I)", "η = 1/μ = 0.0528", design(&ss442, &r));
@@ -62,52 +53,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     r.fc = Some(GainChoice::Poles(real(&[-0.8])));
     r.gamma = Some(GainChoice::Poles(real(&[0.0])));
     show("§4.4.2 dynamic", "η = 1/μ = 0.4046", design(&ss442, &r));
-    let hirm08 = StateSpace::discrete(
-        m(&[&[0.9619, 0.0238, 0.0], &[-0.1374, 0.9730, 0.0], &[-0.0017, 0.0247, 1.0]]),
-        m(&[&[-0.0143], &[-0.5528], &[-0.0069]]),
-        m(&[&[-1.0, 0.0, 1.0], &[0.0, 1.0, 0.0]]),
-        0.025,
-    )?;
+    let hirm08 = hirm::mach08_discrete();
     let mut r = DesignRequest::new(Method::Dynamic, SurfaceChoice::Default);
     r.fc = Some(GainChoice::Poles(real(&[0.90, 0.96])));
     r.gamma = Some(GainChoice::Poles(real(&[0.95, 0.50])));
     show("§4.4.1 HIRM M0.8 dynamic", "μ = 18.3554, ρ₁ = 0.2334", design(&hirm08, &r));
-    let ss551 = StateSpace::discrete(m(&[&[0.0, 1.0], &[0.4, 0.2]]), m(&[&[0.0], &[1.0]]), m(&[&[1.5, 1.0]]), 0.1)?;
+    let ss551 = sharav_schapiro::example_5_5_1();
     show(
         "§5.5.1 static-integral K = −5",
         "μ = 3.2793, ρ₁ = 0.5522",
         design(&ss551, &DesignRequest::new(Method::StaticIntegral, SurfaceChoice::K(m(&[&[-5.0]])))),
     );
-    let motor = StateSpace::discrete(
-        m(&[&[1.0, 0.0646, 0.0065], &[0.0, 0.6282, 0.0791], &[0.0, -0.3591, -0.043]]),
-        m(&[&[0.0405], &[1.106], &[1.5651]]),
-        m(&[&[1.0, 0.0, 0.0]]),
-        0.03,
-    )?;
+    let motor = dc_motor::identified();
     show(
         "§5.5.2 DC motor K = −1.2",
         "μ = 16.7278, ρ₁ = 0.2445",
         design(&motor, &DesignRequest::new(Method::StaticIntegral, SurfaceChoice::K(m(&[&[-1.2]])))),
     );
-    let hirm03 = StateSpace::continuous(
-        m(&[&[-0.5430, 0.9826, 0.0], &[-1.0674, -0.4144, 0.0], &[0.0, 1.0, 0.0]]),
-        m(&[&[-0.1114], &[-3.2599], &[0.0]]),
-        m(&[&[0.0, 0.0, 1.0]]),
-    )?
-    .c2d(0.025)?;
+    let hirm03 = hirm::mach03_discrete();
     let mut r = DesignRequest::new(Method::DynamicIntegral, SurfaceChoice::Default);
     r.omega = Some(GainChoice::Poles(real(&[0.97, 0.98])));
     r.surface_gains = Some(SurfaceGains::Poles(real(&[0.8, 0.9, 0.98])));
     r.sr = Some(m(&[&[0.005]]));
     show("§7.3 HIRM M0.3 dynamic-integral", "μ = 2.7792 (not reproducible, errata)", design(&hirm03, &r));
-    let (eps, g) = (0.9, 9.81);
-    let mut a = Mat::<f64>::zeros(6, 6);
-    (a[(0, 3)], a[(1, 4)], a[(2, 5)], a[(3, 2)]) = (1.0, 1.0, 1.0, -g);
-    let mut b = Mat::<f64>::zeros(6, 2);
-    (b[(3, 0)], b[(4, 1)], b[(5, 0)]) = (eps, 1.0, 1.0);
-    let mut c = Mat::<f64>::zeros(2, 6);
-    (c[(0, 0)], c[(1, 1)]) = (1.0, 1.0);
-    let pvtol = StateSpace::continuous(a, b, c)?.c2d(0.2)?;
+    let pvtol = pvtol::Pvtol::new(0.9).linearise().c2d(0.2)?;
     let mut r = DesignRequest::new(Method::DynamicIntegral, SurfaceChoice::Default);
     r.omega = Some(GainChoice::Poles(real(&[0.8, 0.82, 0.86, 0.88])));
     r.surface_gains = Some(SurfaceGains::Poles(real(&[0.8, 0.85, 0.875, 0.825, 0.9, 0.95])));
