@@ -1,7 +1,9 @@
 //! End-to-end test of the cockpit in headless Chromium: `odsmc fly` serves the page, Chromium
-//! opens it, the test presses ↑ for a pitch-up through the Chrome DevTools Protocol (real key
-//! events into the page), and checks that the page sends the stick, θ follows (read both from
-//! the simulator's JSON and from the page's DOM) and the recording file appears.
+//! opens it, and the test flies it through the Chrome DevTools Protocol with each of the three
+//! pilot inputs: ↑ held for a pitch-up (real key events), a mouse press on the stick, and a
+//! gamepad presented through the Gamepad API (with the page's invert option and dead zone). It
+//! checks that the page sends each stick value, θ follows (read both from the simulator's JSON
+//! and from the page's DOM) and the recording file appears and replays exactly.
 //!
 //! The DevTools client is written here on `std::net` (HTTP for `/json/list`, a minimal RFC 6455
 //! WebSocket client), so CI needs nothing but the Debian package `chromium`
@@ -158,7 +160,7 @@ fn state(addr: SocketAddr) -> Value {
 }
 
 #[test]
-fn cockpit_in_headless_chromium_pitch_up_by_keyboard_and_recording() {
+fn cockpit_in_headless_chromium_keyboard_mouse_gamepad_and_recording() {
     let Some(browser) = chromium() else {
         if std::env::var_os("CI").is_some() {
             panic!("chromium is required in CI (.ci/run installs it with `apt-get install -y chromium`)");
@@ -270,7 +272,53 @@ fn cockpit_in_headless_chromium_pitch_up_by_keyboard_and_recording() {
     });
     println!("stick {stick:.2}, θ − θ_trim {theta:.2}° (page readout {shown:.2}°)");
 
-    // 6. Stop from the page's button; the flight ends and the recording holds the pitch-up.
+    // 6. Mouse: press on the stick canvas at 80 % of its height (stick = 1 − 2·0.8 = −0.6, a
+    //    pitch-down) and release; the simulator receives it.
+    let rect = page.eval(
+        "(() => { const r = document.getElementById('stick').getBoundingClientRect(); \
+         return [r.left, r.top, r.width, r.height]; })()",
+    );
+    let rect: Vec<f64> = rect.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let (mx, my) = (rect[0] + 0.5 * rect[2], rect[1] + 0.8 * rect[3]);
+    for kind in ["mousePressed", "mouseReleased"] {
+        page.call(
+            "Input.dispatchMouseEvent",
+            json!({ "type": kind, "x": mx, "y": my, "button": "left", "buttons": 1, "clickCount": 1 }),
+        );
+    }
+    let mouse = wait_for("the mouse stick to reach the simulator", Duration::from_secs(10), || {
+        let s = state(addr)["stick"].as_f64()?;
+        ((s + 0.6).abs() < 0.05).then_some(s)
+    });
+    assert_eq!(page.eval("document.getElementById('input').textContent"), "mouse");
+
+    // 7. Gamepad (Gamepad API): a pad whose left stick is pulled back to 0.4 — headless Chromium
+    //    has no pads, so the page is given one through the same API surface it reads
+    //    (`navigator.getGamepads()` and a `gamepadconnected` event). Then the "invert" option.
+    page.eval(
+        "(() => { window.__pad = { id: 'test pad', index: 0, connected: true, axes: [0, 0.4], buttons: [] }; \
+         Object.defineProperty(navigator, 'getGamepads', { value: () => [window.__pad], configurable: true }); \
+         const e = new Event('gamepadconnected'); Object.defineProperty(e, 'gamepad', { value: window.__pad }); \
+         window.dispatchEvent(e); return true; })()",
+    );
+    let pad = wait_for("the gamepad stick to reach the simulator", Duration::from_secs(10), || {
+        let s = state(addr)["stick"].as_f64()?;
+        ((s - 0.4).abs() < 1e-6).then_some(s)
+    });
+    assert!(page.eval("document.getElementById('input').textContent").as_str().unwrap().contains("test pad"));
+    page.eval("document.getElementById('invert').click(); true");
+    let inverted = wait_for("the inverted gamepad axis to reach the simulator", Duration::from_secs(10), || {
+        let s = state(addr)["stick"].as_f64()?;
+        ((s + 0.4).abs() < 1e-6).then_some(s)
+    });
+    // Inside the dead zone (|axis| < 0.05) the stick centres.
+    page.eval("window.__pad.axes = [0, 0.03]; true");
+    wait_for("the gamepad dead zone to centre the stick", Duration::from_secs(10), || {
+        (state(addr)["stick"].as_f64()? == 0.0).then_some(())
+    });
+    println!("mouse stick {mouse:.2}, gamepad {pad:.2}, inverted {inverted:.2}");
+
+    // 8. Stop from the page's button; the flight ends and the recording holds the pitch-up.
     page.eval("document.getElementById('stop').click(); true");
     let fly = &mut reaper.0[0];
     let status = wait_for("odsmc fly to exit", Duration::from_secs(20), || fly.try_wait().ok().flatten());
