@@ -265,6 +265,12 @@ fn bad_scenarios_fail_with_exit_2_naming_the_key_and_write_nothing() {
         ("integrator", format!("{good}integrator = {{ method = \"euler\" }}\n"), "integrator.method"),
         ("duplicate", format!("{good}{good}"), "duplicate scenario name"),
         ("eta-conflict", format!("{good}eta = 0.1\ncontroller = {{ eta = 0.2 }}\n"), "scenario[s].eta"),
+        ("x0-nan", format!("{good}initial_state = [0.0, nan, 0.0]\n"), "scenario[s].initial_state[1]"),
+        (
+            "xc0-length",
+            format!("{good}initial_controller_state = [0.0, 0.0]\n"),
+            "scenario[s].initial_controller_state",
+        ),
     ];
     for (name, scen, needle) in cases {
         let spec = write(&dir, &format!("{name}.toml"), &format!("{MOTOR}{scen}"));
@@ -312,4 +318,55 @@ fn a_spec_without_a_controller_exits_1() {
     );
     let out = odsmc().arg("simulate").arg(&spec).output().unwrap();
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn a_reference_for_a_regulator_design_is_refused() {
+    // The static ODSMC is a regulator (no reference input): a reference used to be dropped silently.
+    let dir = tmp_dir("regulator");
+    let plant = "[plant]\nsample_time = 0.1\nG = [[0.0, 1.0], [0.24, 0.2]]\nH = [[0.0], [1.0]]\nC = [[1.0, 0.0]]\n\
+                 [design]\nmethod = \"static\"\n[[scenario]]\nname = \"s\"\nduration = 1.0\n";
+    let spec = write(&dir, "reg.toml", &format!("{plant}reference = {{ steps = [[0.5, 1.0]] }}\n"));
+    let csv_path = dir.join("reg.csv");
+    let out = odsmc().arg("simulate").arg(&spec).arg("--csv").arg(&csv_path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("scenario[s].reference") && err.contains("no reference input"), "{err}");
+    assert!(!csv_path.exists());
+    // Without the reference it runs, with no r_* columns.
+    let spec = write(&dir, "reg-ok.toml", plant);
+    let out = odsmc().arg("simulate").arg(&spec).arg("--csv").arg(&csv_path).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(csv(&csv_path).0.join(","), "t,y_1,u_1,x_1,x_2,s_1,V,dV,xi_1");
+}
+
+#[test]
+fn an_unwritable_output_fails_before_any_file_is_written() {
+    // Several scenarios, a good --csv folder and a missing --plot folder: no CSV may be left behind.
+    let dir = tmp_dir("preflight");
+    let spec = examples().join("sharav_schapiro_integral.toml");
+    let out = odsmc()
+        .arg("simulate")
+        .arg(&spec)
+        .arg("--csv")
+        .arg(dir.join("ss.csv"))
+        .arg("--plot")
+        .arg(dir.join("missing").join("ss.png"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("does not exist") && err.contains("missing"), "{err}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "files were written");
+    // A folder as the target is refused as well.
+    std::fs::create_dir(dir.join("taken.csv")).unwrap();
+    let out = odsmc()
+        .arg("simulate")
+        .arg(&spec)
+        .args(["--scenario", "step", "--csv"])
+        .arg(dir.join("taken.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("it is a folder"));
 }

@@ -16,7 +16,7 @@
 //! | `name`, `duration` | scenario name; length in seconds (samples k = 0 … ⌊duration/τ⌋) |
 //! | `initial_state` | plant state x(0) in physical coordinates (default zeros) |
 //! | `initial_controller_state` | controller state x_c(0) (default zeros) |
-//! | `reference.steps` | `[[time, value], …]`, value a number (one channel) or a list; piecewise constant, applies for kτ ≥ time |
+//! | `reference.steps` | `[[time, value], …]`, value a number (every channel) or a list; piecewise constant, applies for kτ ≥ time (an error for a controller without reference input) |
 //! | `reference.ramp` / `reference.ramps` | `{ start = 0, slope = …, cutoff = …, until = … }` (one table / a list), added to the steps |
 //! | `reference.csv` | `{ path = "r.csv", time_column = "t", columns = ["r1"], interpolation = "hold" \| "linear" }`, added; path relative to the spec |
 //! | `reference.units` | `"rad"` (default) or `"deg"`: degree values (and deg/s slopes) are converted to rad |
@@ -381,6 +381,15 @@ fn positive(key: &str, v: f64) -> Result<f64> {
     }
 }
 
+fn finite(key: &str, v: &[f64]) -> Result<()> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => {
+            Err(SimError::Scenario { key: format!("{key}[{i}]"), reason: format!("{} is not a finite number", v[i]) })
+        }
+    }
+}
+
 impl Scenario {
     fn key(&self, rest: &str) -> String {
         format!("scenario[{}].{rest}", self.name)
@@ -392,6 +401,16 @@ impl Scenario {
     /// Keyed errors for wrong lengths, unknown units or interpolation, unreadable CSV.
     pub fn reference(&self, nr: usize, base_dir: Option<&Path>) -> Result<Reference> {
         let Some(spec) = &self.reference else { return Ok(Reference::zero(nr)) };
+        if nr == 0 && (!spec.steps.is_empty() || spec.ramp.is_some() || !spec.ramps.is_empty() || spec.csv.is_some()) {
+            // A regulator has no reference input: a given reference would be silently ignored.
+            return Err(SimError::Scenario {
+                key: self.key("reference"),
+                reason: "the controller has no reference input (a regulator, such as the \"static\" and \"dynamic\" \
+                         designs): the reference would be ignored; remove `reference`, or use a tracking design \
+                         (\"static-integral\", \"dynamic-integral\")"
+                    .into(),
+            });
+        }
         let scale = match spec.units.as_deref() {
             None | Some("rad") => 1.0,
             Some("deg") => std::f64::consts::PI / 180.0,
@@ -511,6 +530,10 @@ impl Scenario {
                     reason: format!("the plant has {nx} states, found {} values", x0.len()),
                 });
             }
+            finite(&self.key("initial_state"), x0)?;
+        }
+        if let Some(xc0) = &self.initial_controller_state {
+            finite(&self.key("initial_controller_state"), xc0)?;
         }
         let noise = match &self.noise {
             None => None,
@@ -630,6 +653,14 @@ pub fn run_scenario(
 ) -> Result<ScenarioRun> {
     let dims = (plant.nx(), plant.nu(), plant.ny());
     let opts = scenario.options(controller.ts, dims, controller.nr(), design, base_dir)?;
+    if let Some(xc0) = &scenario.initial_controller_state {
+        if xc0.len() != controller.order() {
+            return Err(SimError::Scenario {
+                key: scenario.key("initial_controller_state"),
+                reason: format!("the controller has {} states, found {} values", controller.order(), xc0.len()),
+            });
+        }
+    }
     let law: Box<dyn ControlLaw + Send> = match scenario.eta()? {
         None => Box::new(LtiLaw::new(controller.clone())),
         Some(eta) => {

@@ -129,6 +129,12 @@ fn unknown_keys_and_bad_values_name_their_key() {
     assert!(e.contains("scenario[a].controller.eta") && e.contains("surface"), "{e}");
     let e = bad("[[scenario]]\nname = \"a\"\nduration = 1.0\nintegrator = { method = \"euler\" }\n");
     assert!(e.contains("integrator.method") && e.contains("euler"), "{e}");
+    let e = bad("[[scenario]]\nname = \"a\"\nduration = 1.0\ninitial_state = [nan]\n");
+    assert!(e.contains("scenario[a].initial_state[0]") && e.contains("not a finite number"), "{e}");
+    let e = bad("[[scenario]]\nname = \"a\"\nduration = 1.0\ninitial_controller_state = [1.0, 2.0]\n");
+    assert!(e.contains("scenario[a].initial_controller_state") && e.contains("1 states, found 2"), "{e}");
+    let e = bad("[[scenario]]\nname = \"a\"\nduration = 1.0\ninitial_controller_state = [inf]\n");
+    assert!(e.contains("scenario[a].initial_controller_state[0]"), "{e}");
     let sc = parse(CONTRACT).unwrap();
     let e = find(&sc, Some("stp")).unwrap_err().to_string();
     assert!(e.contains("step, everything"), "{e}");
@@ -154,4 +160,65 @@ fn csv_reference_is_read_relative_to_the_spec() {
     let e = run_scenario(&sc[0], Plant::Discrete(plant), &k, &DesignQuantities::default(), Some(&dir)).unwrap_err();
     assert!(e.to_string().contains("bad.csv:2"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A reference given to a controller without reference inputs (a regulator) is an error: it
+/// used to be dropped silently when its value was one number.
+#[test]
+fn a_reference_for_a_regulator_is_an_error() {
+    let plant = StateSpace::discrete(m(&[&[0.9]]), m(&[&[0.1]]), m(&[&[1.0]]), 0.1).unwrap();
+    let zero = Mat::<f64>::zeros(0, 0);
+    let k = Controller::new(
+        0.1,
+        zero.clone(),
+        Mat::zeros(0, 1),
+        Mat::zeros(0, 0),
+        Mat::zeros(1, 0),
+        m(&[&[-0.5]]),
+        Mat::zeros(1, 0),
+    )
+    .unwrap();
+    assert_eq!(k.nr(), 0);
+    for r in ["steps = [[0.5, 1.0]]", "steps = [[0.5, [1.0]]]", "ramp = { slope = 1.0 }"] {
+        let sc = parse(&format!("[[scenario]]\nname = \"a\"\nduration = 1.0\nreference = {{ {r} }}\n")).unwrap();
+        let e = run_scenario(&sc[0], Plant::Discrete(plant.clone()), &k, &DesignQuantities::default(), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("scenario[a].reference") && e.contains("no reference input"), "{r}: {e}");
+    }
+    // No reference, or an empty one, runs (r = 0).
+    for extra in ["", "reference = { steps = [] }\n"] {
+        let sc = parse(&format!("[[scenario]]\nname = \"a\"\nduration = 1.0\n{extra}")).unwrap();
+        let run = run_scenario(&sc[0], Plant::Discrete(plant.clone()), &k, &DesignQuantities::default(), None).unwrap();
+        assert_eq!(run.trajectory.r.width, 0);
+    }
+}
+
+/// The sample grid and the step times of the contract in floating point: ⌊duration/τ⌋ with
+/// `0.7/0.1 = 6.999…`, a step at `0.3` (`3 × 0.1 = 0.30000000000000004`) and at `0.7`
+/// (`7 × 0.1 = 0.7000000000000001`) apply at k = 3 and 7, one at 0.25 (between samples) at
+/// k = 3, a duration that is not a multiple of τ rounds down, and of two steps at one time the
+/// later one wins.
+#[test]
+fn sample_grid_and_step_times_follow_the_contract_in_floating_point() {
+    let (plant, k) = loop_parts();
+    let run = |text: &str| {
+        let sc = parse(text).unwrap();
+        run_scenario(&sc[0], Plant::Discrete(plant.clone()), &k, &DesignQuantities::default(), None).unwrap().trajectory
+    };
+    let tr = run("[[scenario]]\nname = \"a\"\nduration = 0.7\nreference = { steps = [[0.3, 1.0], [0.7, 2.0]] }\n");
+    assert_eq!(tr.len(), 8);
+    let r: Vec<f64> = (0..8).map(|i| tr.r.at(i, 0)).collect();
+    assert_eq!(r, [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 2.0]);
+    for (i, t) in tr.t.iter().enumerate() {
+        assert_eq!(*t, i as f64 * 0.1);
+    }
+    let tr = run(
+        "[[scenario]]\nname = \"a\"\nduration = 1.05\nreference = { steps = [[0.0, 3.0], [0.25, 1.0], [0.5, 4.0], [0.5, 5.0]] }\n",
+    );
+    assert_eq!(tr.len(), 11);
+    let r: Vec<f64> = (0..11).map(|i| tr.r.at(i, 0)).collect();
+    assert_eq!(r, [3.0, 3.0, 3.0, 1.0, 1.0, 5.0, 5.0, 5.0, 5.0, 5.0, 5.0]);
+    // Shorter than one sample: only k = 0.
+    assert_eq!(run("[[scenario]]\nname = \"a\"\nduration = 0.05\n").len(), 1);
 }

@@ -16,8 +16,9 @@
 //!
 //! **Files.** With one scenario (the only one, or the one chosen by `--scenario`) `--csv FILE`
 //! and `--plot FILE` are written exactly there; with several, one file per scenario named
-//! `STEM-SCENARIO.EXT`. Every run finishes before any file is written, and every file is written
-//! to a temporary name and renamed, so a failure never leaves a half-written file. The CSV has
+//! `STEM-SCENARIO.EXT`. Every target's folder is checked before anything runs, every run
+//! finishes before any file is written, and every file is written to a temporary name and
+//! renamed, so a failure never leaves a half-written file. The CSV has
 //! one row per sample `k = 0 … ⌊duration/τ⌋` and the columns `t, r_*, y_*, u_*, x_*, s_*, V, dV,
 //! xc_*, xi_*, n_*` ([`odsmc_sim::Trajectory::to_csv`]); the plot format follows the extension
 //! (`.png` or `.svg`).
@@ -253,6 +254,17 @@ fn target(path: &Path, scenario: &str, several: bool) -> PathBuf {
     path.with_file_name(name)
 }
 
+/// An output file can be created: its folder exists and the path is not a folder.
+///
+/// # Errors
+/// The folder is missing or the path names a folder.
+fn check_target(path: &Path) -> anyhow::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or_else(|| Path::new("."));
+    anyhow::ensure!(dir.is_dir(), "cannot write {}: the folder {} does not exist", path.display(), dir.display());
+    anyhow::ensure!(!path.is_dir(), "cannot write {}: it is a folder", path.display());
+    Ok(())
+}
+
 /// A number for the report: 6 significant digits, scientific notation outside [1e-3, 1e6).
 fn num(x: f64) -> String {
     let a = x.abs();
@@ -368,6 +380,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         })?],
         None => all.iter().collect(),
     };
+    // Every output file must be writable before anything runs or is written: a bad `--plot`
+    // folder must not leave the CSV files of the first scenarios behind an error.
+    for sc in &chosen {
+        for p in [&args.csv, &args.plot].into_iter().flatten() {
+            check_target(&target(p, &sc.name, chosen.len() > 1))?;
+        }
+    }
     let d = design_spec(&l)?;
     let quantities = design_quantities(&l.plant, &d)?;
     let runs: Vec<ScenarioRun> =
