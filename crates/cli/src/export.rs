@@ -50,11 +50,15 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Errors of the export: a malformed design file, an invalid module name, or I/O.
+///
+/// Each message is complete in itself (it includes the underlying error's text), so the
+/// underlying errors are deliberately not chained as `source()`: the CLI prints the cause chain
+/// (`{:#}`), and a chained source would repeat its text in the same line.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
     /// The file is not JSON.
     #[error("design file is not valid JSON: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(serde_json::Error),
     /// A key has the wrong type or value.
     #[error("design key `{key}`: {reason}")]
     Key {
@@ -65,7 +69,7 @@ pub enum ExportError {
     },
     /// The `controller` key does not describe a valid controller.
     #[error("design key `controller`: {0}")]
-    Controller(#[source] LtiError),
+    Controller(LtiError),
     /// `--name` is not usable as a C (or Rust) identifier prefix.
     #[error("invalid module name `{name}`: {reason}")]
     Name {
@@ -75,14 +79,19 @@ pub enum ExportError {
         reason: String,
     },
     /// Writing the output failed.
-    #[error("writing {path}: {source}")]
+    #[error("writing {path}: {error}")]
     Io {
         /// The file or directory concerned.
         path: PathBuf,
         /// The OS error.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
+}
+
+impl From<serde_json::Error> for ExportError {
+    fn from(e: serde_json::Error) -> Self {
+        Self::Json(e)
+    }
 }
 
 fn key_err(key: impl Into<String>, reason: impl Into<String>) -> ExportError {
@@ -497,9 +506,11 @@ const RUST_KEYWORDS: &[&str] = &[
 ];
 
 /// Checks that `name` is a C identifier that can prefix the generated identifiers: ASCII letters,
-/// digits and `_`, not starting with a digit, not a C99 keyword, and not reserved (C99 §7.1.3:
-/// no leading `_` followed by an upper-case letter or `_`). For Rust also not a Rust keyword
-/// (the file `NAME.rs` becomes `mod NAME;`), and not `_` alone.
+/// digits and `_`, starting with a letter, not a C99 keyword. A leading `_` is refused: every
+/// generated name (`NAME_step`, `NAME_state`, the `static` tables) has file scope, and C99
+/// §7.1.3 reserves all identifiers that begin with an underscore for file scope (and those
+/// beginning with `__` or `_` and an upper-case letter everywhere). For Rust also not a Rust
+/// keyword (the file `NAME.rs` becomes `mod NAME;`).
 ///
 /// # Errors
 /// [`ExportError::Name`] saying which rule failed.
@@ -509,7 +520,7 @@ pub fn validate_name(name: &str, lang: Lang) -> Result<(), ExportError> {
     match chars.next() {
         None => return bad("empty"),
         Some(c) if !(c.is_ascii_alphabetic() || c == '_') => {
-            return bad("a C identifier starts with an ASCII letter or `_`");
+            return bad("a C identifier starts with an ASCII letter (or `_`, reserved here)");
         }
         _ => {}
     }
@@ -523,10 +534,15 @@ pub fn validate_name(name: &str, lang: Lang) -> Result<(), ExportError> {
     if b[0] == b'_' && b.len() > 1 && (b[1] == b'_' || b[1].is_ascii_uppercase()) {
         return bad("identifiers starting with `__` or `_` + upper-case letter are reserved in C");
     }
+    if b[0] == b'_' {
+        return bad(
+            "identifiers starting with `_` are reserved at file scope in C (C99 §7.1.3), where the generated functions, types and tables live",
+        );
+    }
     if C_KEYWORDS.contains(&name) {
         return bad("a C keyword");
     }
-    if lang == Lang::Rust && (RUST_KEYWORDS.contains(&name) || name == "_") {
+    if lang == Lang::Rust && RUST_KEYWORDS.contains(&name) {
         return bad("a Rust keyword (the module `NAME.rs` could not be declared as `mod NAME;`)");
     }
     Ok(())
@@ -1200,14 +1216,14 @@ pub fn controller<T: Real>() -> Result<Controller<T, NX, NY, NR, NU>, ConfigErro
 /// [`ExportError::Io`] naming the path that failed.
 pub fn write_atomically(dir: &Path, files: &[GeneratedFile]) -> Result<Vec<PathBuf>, ExportError> {
     use std::io::Write as _;
-    std::fs::create_dir_all(dir).map_err(|source| ExportError::Io { path: dir.to_path_buf(), source })?;
+    std::fs::create_dir_all(dir).map_err(|error| ExportError::Io { path: dir.to_path_buf(), error })?;
     // A directory in the way would make its rename fail after others succeeded: refuse up front.
     for f in files {
         let target = dir.join(&f.file_name);
         if target.is_dir() {
             return Err(ExportError::Io {
                 path: target,
-                source: std::io::Error::other("a directory is in the way of the output file"),
+                error: std::io::Error::other("a directory is in the way of the output file"),
             });
         }
     }
@@ -1225,17 +1241,18 @@ pub fn write_atomically(dir: &Path, files: &[GeneratedFile]) -> Result<Vec<PathB
             h.write_all(f.contents.as_bytes())?;
             h.sync_all()
         })();
-        temps.push((tmp.clone(), target));
-        if let Err(source) = res {
+        temps.push((tmp, target.clone()));
+        if let Err(error) = res {
             cleanup(&temps);
-            return Err(ExportError::Io { path: tmp, source });
+            // Name the file the user asked for (the temporary name is an implementation detail).
+            return Err(ExportError::Io { path: target, error });
         }
     }
     let mut done = Vec::new();
     for (i, (tmp, target)) in temps.iter().enumerate() {
-        if let Err(source) = std::fs::rename(tmp, target) {
+        if let Err(error) = std::fs::rename(tmp, target) {
             cleanup(&temps[i..]);
-            return Err(ExportError::Io { path: target.clone(), source });
+            return Err(ExportError::Io { path: target.clone(), error });
         }
         done.push(target.clone());
     }
@@ -1332,7 +1349,7 @@ mod tests {
 
     #[test]
     fn names_must_be_c_identifiers() {
-        for ok in ["odsmc", "motor_1", "_x", "M"] {
+        for ok in ["odsmc", "motor_1", "ctl_2", "M"] {
             validate_name(ok, Lang::C).unwrap();
         }
         for (bad, why) in [
@@ -1342,6 +1359,9 @@ mod tests {
             ("int", "C keyword"),
             ("__x", "reserved"),
             ("_X", "reserved"),
+            // `_x_step`, `struct _x_state` would be file-scope identifiers starting with `_`.
+            ("_x", "reserved at file scope"),
+            ("_", "reserved at file scope"),
             ("mötor", "only ASCII"),
         ] {
             let e = validate_name(bad, Lang::C).unwrap_err().to_string();

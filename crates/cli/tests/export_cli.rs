@@ -124,3 +124,49 @@ fn a_failed_export_leaves_no_partial_output() {
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "x");
 }
+
+/// The underlying error's text appears once in the message (it was printed twice when the
+/// export errors chained it as `source()` and also quoted it), and a name with a leading `_`
+/// (file-scope identifiers like `_m_step` are reserved in C, C99 §7.1.3) is refused.
+#[test]
+fn error_messages_state_the_cause_once_and_leading_underscores_are_refused() {
+    let base = common::scratch("cli_err_once");
+    let od = base.join("out");
+    let od_s = od.to_str().unwrap();
+    let once = |e: &str, needle: &str| {
+        assert_eq!(e.matches(needle).count(), 1, "{needle:?} must appear exactly once in {e:?}");
+        assert_eq!(e.lines().count(), 1, "one line: {e:?}");
+    };
+
+    let broken = base.join("broken.json");
+    std::fs::write(&broken, "{\"controller\": {").unwrap();
+    let out = odsmc(&["export", broken.to_str().unwrap(), "--lang", "c", "-o", od_s]);
+    assert_eq!(out.status.code(), Some(2));
+    once(&stderr(&out), "EOF while parsing");
+
+    let bad = base.join("shape.json");
+    std::fs::write(
+        &bad,
+        r#"{"controller": {"sample_time": 0.1, "order": 1, "A": [[1, 2]], "B_y": [[1]], "B_r": [[]],
+            "C": [[1]], "D_y": [[0]], "D_r": [[]]}}"#,
+    )
+    .unwrap();
+    let out = odsmc(&["export", bad.to_str().unwrap(), "--lang", "c", "-o", od_s]);
+    assert_eq!(out.status.code(), Some(2));
+    once(&stderr(&out), "wrong size");
+    assert!(!od.exists(), "nothing written for a bad design");
+
+    let file = base.join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let out = odsmc(&["export", &fixture("dc_motor.json"), "--lang", "c", "-o", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    once(&stderr(&out), "os error");
+
+    for name in ["_m", "_"] {
+        let out = odsmc(&["export", &fixture("dc_motor.json"), "--lang", "c", "-o", od_s, "--name", name]);
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let e = stderr(&out);
+        assert!(e.contains(&format!("invalid module name `{name}`")) && e.contains("reserved at file scope"), "{e}");
+    }
+    assert!(!od.exists());
+}

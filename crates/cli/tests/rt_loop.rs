@@ -406,3 +406,29 @@ fn rig_and_run_binaries_track_a_ramp_and_report_a_silent_plant() {
     assert!(err.contains("odsmc: error: plant silent: no valid measurement for 0.3"), "{err}");
     assert!(rig.wait_with_output().unwrap().status.success());
 }
+
+/// A controller the rig cannot serve (2 outputs, 2 inputs) is refused with a bye, and the run
+/// stops at once with `LoopError::Refused` instead of waiting `start_timeout` and then blaming
+/// a missing plant ("no plant answered … is `odsmc rig` running there?").
+#[test]
+fn a_rig_that_refuses_the_controller_says_so_and_the_run_stops_at_once() {
+    let _g = serial();
+    let mimo =
+        parse_design(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/export/mimo.json")).unwrap())
+            .unwrap();
+    let rs = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let addr = rs.local_addr().unwrap();
+    let rc = rig_config(DcMotor::new(DcMotorParams::fitted()), 1.0, FaultInjection::default());
+    let handle = std::thread::spawn(move || serve(&rs, &rc, &mut Vec::new()).map(|_| ()).unwrap_err().to_string());
+    let cs = UdpSocket::bind("127.0.0.1:0").unwrap();
+    let mut ctl = DynController::from_design(&mimo).unwrap();
+    let lc = LoopConfig { start_timeout: 10.0, ..loop_config(Some(1.0), 0.5) };
+    let t = Instant::now();
+    let res = run_controller(&cs, addr, &mut ctl, &lc, &mut Vec::new());
+    let waited = t.elapsed();
+    let rig_err = handle.join().unwrap();
+    assert!(rig_err.contains("the DC-motor rig has 1 output"), "{rig_err}");
+    let Err(e @ LoopError::Refused { .. }) = res else { panic!("expected Refused, got {res:?}") };
+    assert!(e.to_string().contains("refused the controller"), "{e}");
+    assert!(waited < Duration::from_secs(3), "stopped after {waited:?}, not at the start timeout");
+}

@@ -183,19 +183,29 @@ pub enum LoopError {
         /// The counters up to then.
         summary: Box<LoopSummary>,
     },
-    /// Socket or log I/O.
-    #[error("{context}: {source}")]
+    /// The plant answered the hello with bye before any measurement: it refused this
+    /// controller (`odsmc rig` does so for a controller that is not 1-output/1-input or has an
+    /// unusable sample time, and prints the reason).
+    #[error(
+        "the plant at {addr} refused the controller (it said bye before sending any measurement; its own output gives the reason, e.g. `odsmc rig` serves only 1-output, 1-input controllers)"
+    )]
+    Refused {
+        /// Plant address.
+        addr: SocketAddr,
+    },
+    /// Socket or log I/O. (The OS error is quoted in the message, not chained as `source()`,
+    /// so that the printed cause chain states it once.)
+    #[error("{context}: {error}")]
     Io {
         /// What was being done.
         context: String,
         /// The OS error.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
 fn io(context: &str) -> impl FnOnce(std::io::Error) -> LoopError + '_ {
-    move |source| LoopError::Io { context: context.to_string(), source }
+    move |error| LoopError::Io { context: context.to_string(), error }
 }
 
 struct Csv<'a, W: Write> {
@@ -254,8 +264,8 @@ impl<W: Write> Csv<'_, W> {
 /// arrival_s, y…, r…, u…, saturated`; events `ok`, `saturated`, `held`, `safe`, `fault`).
 ///
 /// # Errors
-/// [`LoopError::NoPlant`], [`LoopError::PlantSilent`] (after sending the safe output and bye),
-/// or [`LoopError::Io`].
+/// [`LoopError::NoPlant`], [`LoopError::Refused`] (the plant said bye to the hello),
+/// [`LoopError::PlantSilent`] (after sending the safe output and bye), or [`LoopError::Io`].
 pub fn run_controller<W: Write>(
     socket: &UdpSocket,
     plant: SocketAddr,
@@ -285,6 +295,7 @@ pub fn run_controller<W: Write>(
             match inbox.wait_until(until) {
                 Wait::Packet(p) if p.from == plant => match Datagram::decode(&p.bytes) {
                     Ok(d) if d.kind == Kind::Measurement => first = Some((d, p.at)),
+                    Ok(d) if d.kind == Kind::Bye => return Err(LoopError::Refused { addr: plant }),
                     Ok(_) => {}
                     Err(_) => sum.malformed += 1,
                 },

@@ -34,6 +34,11 @@
 //! 4. Either side ends with **bye** (the plant after its duration, the controller after its
 //!    duration or when the plant falls silent).
 //!
+//! A plant that cannot serve the controller (`odsmc rig`: not 1 output and 1 input, or an
+//! unusable sample time) answers the hello with **bye** and reports why; the controller then
+//! stops at once with an error saying the plant refused it (exit code 2), rather than waiting
+//! `start_timeout` for measurements.
+//!
 //! # Timing and faults (controller side)
 //! The schedule is `T(k) = t₀ + (k − k₀)·τ`, with `k₀` the first sample received and `t₀` the
 //! earliest arrival offset seen so far (so a late first packet does not shift the schedule).

@@ -125,19 +125,19 @@ pub enum RigError {
     /// The hello carried an unusable sample time.
     #[error("unusable sample time {0} s in the controller's hello")]
     SampleTime(f64),
-    /// Socket or log I/O.
-    #[error("{context}: {source}")]
+    /// Socket or log I/O. (The OS error is quoted in the message, not chained as `source()`,
+    /// so that the printed cause chain states it once.)
+    #[error("{context}: {error}")]
     Io {
         /// What was being done.
         context: String,
         /// The OS error.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
 fn io(context: &str) -> impl FnOnce(std::io::Error) -> RigError + '_ {
-    move |source| RigError::Io { context: context.to_string(), source }
+    move |error| RigError::Io { context: context.to_string(), error }
 }
 
 /// The motor state advanced by RK4 with the input held between changes.
@@ -247,12 +247,18 @@ pub fn serve<W: Write>(socket: &UdpSocket, cfg: &RigConfig, log: &mut W) -> Resu
                         d.values.get(1).copied().unwrap_or(0.0),
                         d.values.get(2).copied().unwrap_or(0.0),
                     );
+                    // A refused controller is told so with a bye (best effort: the rig's own
+                    // error is what matters), instead of waiting for measurements that never come.
+                    let refuse = |e: RigError| {
+                        let _ = socket.send_to(&Datagram::new(Kind::Bye, 0, 0, 0, 0, vec![]).encode(), p.from);
+                        Err(e)
+                    };
                     if ny != 1.0 || nu != 1.0 {
-                        return Err(RigError::Dimensions { ny: ny as usize, nu: nu as usize });
+                        return refuse(RigError::Dimensions { ny: ny as usize, nu: nu as usize });
                     }
                     let ts = cfg.ts.unwrap_or(ts);
                     if !(ts.is_finite() && ts > 0.0 && ts < 10.0) {
-                        return Err(RigError::SampleTime(ts));
+                        return refuse(RigError::SampleTime(ts));
                     }
                     break (p.from, ts);
                 }
