@@ -247,14 +247,19 @@ fn range(panel: &Panel) -> ((f64, f64), (f64, f64)) {
 }
 
 /// A tick label: values below 1e-9 of the axis span print as 0 (no `-1.1e-16`), large or
-/// small magnitudes in scientific notation, others with up to 4 decimals, trailing zeros removed.
+/// small magnitudes in scientific notation (up to 3 decimals of mantissa), others with up to 4
+/// decimals, trailing zeros removed.
 fn tick_label(v: f64, span: f64) -> String {
     let a = v.abs();
     if a <= 1e-9 * span.abs() {
         return "0".into();
     }
     if !(1e-3..1e5).contains(&a) || span.abs() < 1e-3 {
-        return format!("{v:.3e}");
+        // `9e-4`, `1.5e5` rather than `9.000e-4`, `1.500e5`.
+        let s = format!("{v:.3e}");
+        let (mant, exp) = s.split_once('e').unwrap_or((&s, "0"));
+        let mant = if mant.contains('.') { mant.trim_end_matches('0').trim_end_matches('.') } else { mant };
+        return format!("{mant}e{exp}");
     }
     let s = format!("{v:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
@@ -373,5 +378,20 @@ pub fn render(fig: &Figure, path: &Path) -> Result<()> {
             path: path.display().to_string(),
             reason: "unknown image format; use a .png or .svg file name".into(),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_label;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(9e-4, 1e-3), "9e-4");
+        assert_eq!(tick_label(-7e-14, 8e-14), "-7e-14");
+        assert_eq!(tick_label(1.5e5, 5e5), "1.5e5");
+        assert_eq!(tick_label(1.234e-5, 1.0), "1.234e-5");
+        assert_eq!(tick_label(0.25, 1.0), "0.25");
+        assert_eq!(tick_label(1e-17, 1.0), "0");
     }
 }
