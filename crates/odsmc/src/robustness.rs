@@ -144,7 +144,23 @@ fn attempts() -> Vec<(&'static str, Settings)> {
 /// Order of G̃c from which the solver ladder stops at the first certified bound.
 const LARGE: usize = 16;
 
-fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
+/// Rounds of re-centring (see [`recentred`]) tried when the ladder confirms no optimum.
+const RECENTRE_ROUNDS: usize = 4;
+
+/// Maps a solver point (P̃1, P̃2) back to the design's coordinates.
+type MapBack<'a> = dyn Fn(&Mat<f64>, &Mat<f64>) -> (Mat<f64>, Mat<f64>) + 'a;
+
+/// Builds the SDP of `bp` and runs the solver ladder on it. Every candidate is mapped back by
+/// `back` (the congruence undoing a re-centring; the identity otherwise) and certified on `orig`,
+/// the problem in the design's own coordinates; returns the best certified candidate.
+fn ladder(
+    bp: &BoundProblem<'_>,
+    orig: &BoundProblem<'_>,
+    back: &MapBack<'_>,
+    tag: &str,
+    log: &mut Vec<String>,
+    infeasible: &mut bool,
+) -> Result<Option<(f64, BoundSolution)>> {
     let err = |e: LmiError| DesignError::Robustness { section: bp.section.into(), detail: e.to_string() };
     let na = bp.g_tilde_c.nrows();
     let m = na - bp.n1;
@@ -167,9 +183,8 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     // `certified_mu`). Leaving the two cones out shrinks the interior-point KKT system.
     prob.minimize(&LinearFunction::scalar(&mu).map_err(err)?).map_err(err)?;
     let mut best: Option<(f64, BoundSolution)> = None;
-    let mut log = Vec::new();
-    let mut infeasible = false;
     for (label, settings) in attempts() {
+        let label = format!("{tag}{label}");
         let sol = match prob.solve(&settings) {
             Ok(s) => s,
             Err(e) => {
@@ -185,7 +200,7 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
         );
         match &sol.status {
             Status::Infeasible => {
-                infeasible = true;
+                *infeasible = true;
                 log.push(format!("{summary}, infeasible (certificate verified)"));
                 continue;
             }
@@ -201,6 +216,7 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
             log.push(format!("{summary}, no finite point"));
             continue;
         }
+        let (p1v, p2v) = back(&p1v, &p2v);
         let cand = BoundSolution {
             mu: muv[(0, 0)],
             optimal: sol.status.is_optimal(),
@@ -209,7 +225,7 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
             min_eig_norm: sol.verification.constraints.first().map_or(f64::NAN, |c| c.min_eigenvalue),
             solver: String::new(),
         };
-        let certified = certified_mu(bp, &cand.p1, &cand.p2).map(|c| c.0).unwrap_or(f64::INFINITY);
+        let certified = certified_mu(orig, &cand.p1, &cand.p2).map(|c| c.0).unwrap_or(f64::INFINITY);
         log.push(format!("{summary}, status {:?}, certified μ = {certified:.6e}", sol.status).replace("\n", " "));
         let optimal = cand.optimal;
         if certified.is_finite() && best.as_ref().is_none_or(|(b, _)| certified < *b) {
@@ -221,6 +237,78 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
             break;
         }
     }
+    Ok(best)
+}
+
+/// `(P^{-1/2}, P^{1/2})` of a symmetric positive definite P (None if it is not).
+fn sqrt_pair(p: &Mat<f64>) -> Option<(Mat<f64>, Mat<f64>)> {
+    let evd = sym_part(p.as_ref()).as_ref().self_adjoint_eigen(faer::Side::Lower).ok()?;
+    let u = evd.U();
+    let s = evd.S().column_vector();
+    let n = p.nrows();
+    let lmax = (0..n).map(|i| s[i]).fold(0.0, f64::max);
+    if (0..n).any(|i| !s[i].is_finite() || s[i] <= 1e-14 * lmax) {
+        return None;
+    }
+    let f = |g: &dyn Fn(f64) -> f64| Mat::from_fn(n, n, |i, j| (0..n).map(|k| u[(i, k)] * g(s[k]) * u[(j, k)]).sum());
+    Some((f(&|x| 1.0 / x.sqrt()), f(&|x| x.sqrt())))
+}
+
+/// The same SDP re-centred at a positive definite P̃ = blkdiag(P̃1, P̃2): in the coordinates
+/// x̃ = W x̂ with W = blkdiag(P̃1^{-1/2}, P̃2^{-1/2}) (block diagonal, so the structure of G̃c and
+/// of P̃ is kept) the given P̃ becomes the identity. The problem is exactly the same (a
+/// congruence: Ĝc = W⁻¹G̃cW, Ĥ2 = W2⁻¹H2, P̃ = W⁻ᵀP̂W⁻¹, normalisation Q̂ ⪰ N̂ᵀN̂ with
+/// N̂ = N R⁻¹ W), but an interior-point solver
+/// started from the identity no longer fights the scale spread of a P̃ whose eigenvalues span
+/// many decades (poles near 1, large compensator gains: §7.3, PVTOL), where the plain ladder
+/// stalls at a suboptimal or uncertified point.
+fn recentred(
+    bp: &BoundProblem<'_>,
+    p1: &Mat<f64>,
+    p2: &Mat<f64>,
+    round: usize,
+    log: &mut Vec<String>,
+    infeasible: &mut bool,
+) -> Result<Option<(f64, BoundSolution)>> {
+    let (Some((w1, w1i)), Some((w2, w2i))) = (sqrt_pair(p1), sqrt_pair(p2)) else {
+        log.push(format!("re-centring {round}: P̃ is not positive definite"));
+        return Ok(None);
+    };
+    let n1 = bp.n1;
+    let w = blkdiag(&[w1.as_ref(), w2.as_ref()]);
+    let wi = blkdiag(&[w1i.as_ref(), w2i.as_ref()]);
+    let mut g_hat = &wi * bp.g_tilde_c * &w;
+    let na = g_hat.nrows();
+    for i in n1..na {
+        for j in 0..na {
+            g_hat[(i, j)] = 0.0; // exactly zero in G̃c already (structure (3.3.13)/(4.3.21)/(6.3.30))
+        }
+    }
+    // The normalisation Rᵀ Q̃ R ⪰ NᵀN is stated in x̂ itself (R is square and invertible:
+    // x ↦ x̃): Q̂ ⪰ N̂ᵀN̂ with N̂ = N R⁻¹ W, so that a badly conditioned R (canonical form, gains in
+    // T̃) does not scale the re-centred problem either.
+    let r_inv = inverse("R", bp.r, "re-centred robustness LMI")?;
+    let nsel_hat = bp.nsel * &r_inv * &w;
+    let r_hat = Mat::<f64>::identity(na, na);
+    let h2_hat = &w2i * bp.h2;
+    let hat = BoundProblem {
+        g_tilde_c: g_hat.as_ref(),
+        n1,
+        h2: h2_hat.as_ref(),
+        r: r_hat.as_ref(),
+        nsel: nsel_hat.as_ref(),
+        section: bp.section,
+    };
+    let back =
+        |a: &Mat<f64>, b: &Mat<f64>| (sym_part((&w1i * a * &w1i).as_ref()), sym_part((&w2i * b * &w2i).as_ref()));
+    ladder(&hat, bp, &back, &format!("re-centred {round}, "), log, infeasible)
+}
+
+fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
+    let mut log = Vec::new();
+    let mut infeasible = false;
+    let identity = |a: &Mat<f64>, b: &Mat<f64>| (a.clone(), b.clone());
+    let mut best = ladder(bp, bp, &identity, "", &mut log, &mut infeasible)?;
     // The constructive proof of Prop. 3.3.2 / (4.3.28)–(4.3.29) always yields a valid P̃: P̃1 from
     // the Stein equation P̃1 − G̃11ᵀP̃1G̃11 = I and P̃2 from the Schur complement (3.3.24) plus I.
     // Its certified μ is a (usually conservative) bound that needs no SDP; keep it if it is better.
@@ -233,6 +321,42 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
                 }
             }
             Err(e) => log.push(format!("constructive P̃ of Prop. 3.3.2 failed: {e}")),
+        }
+    }
+    // Without a confirmed optimum, re-solve the same SDP centred at the best certified P̃ so far
+    // (see `recentred`); each round is certified on the original data and kept only if better.
+    let rounds = if bp.g_tilde_c.nrows() >= LARGE { 1 } else { RECENTRE_ROUNDS };
+    if best.is_none() {
+        // Nothing certified (the solver stalled and the constructive P̃ lost Q̃ ≻ 0 to rounding):
+        // re-centre once at the constructive P̃ itself, which is positive definite.
+        if let Ok((p1, p2)) = constructive_p(bp) {
+            best = recentred(bp, &p1, &p2, 0, &mut log, &mut infeasible)?;
+        }
+    }
+    for round in 1..=rounds {
+        let Some((mu0, b0)) = best.as_ref() else { break };
+        if b0.optimal {
+            break;
+        }
+        let mu0 = *mu0;
+        let Some((mu1, b1)) = recentred(bp, &b0.p1, &b0.p2, round, &mut log, &mut infeasible)? else { break };
+        // The re-centred optimum counts as confirmed only if the solver's μ agrees with the
+        // certified one (μ is invariant under the congruence).
+        let confirmed = b1.optimal && (mu1 - b1.mu).abs() <= 1e-6 * mu1.abs();
+        let improved = mu1 < mu0;
+        if improved {
+            let mut b1 = b1;
+            b1.optimal = confirmed;
+            best = Some((mu1, b1));
+        } else if confirmed && mu1 - mu0 <= 1e-6 * mu0 {
+            // the earlier point is as good as the confirmed optimum
+            if let Some((_, b)) = best.as_mut() {
+                b.optimal = true;
+                b.mu = mu0;
+            }
+        }
+        if !improved || (mu0 - mu1) <= 1e-9 * mu0 {
+            break;
         }
     }
     match best {
@@ -257,6 +381,13 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
 /// P̃2 = G̃12ᵀP̃1G̃12 + (G̃11ᵀP̃1G̃12)ᵀ(G̃11ᵀP̃1G̃12) + I, so that Q̃ of (3.3.22) is positive definite
 /// by the Schur complement. Returns the candidate and its certified μ.
 fn constructive(bp: &BoundProblem<'_>) -> Result<(BoundSolution, f64)> {
+    let (p1, p2) = constructive_p(bp)?;
+    let (mu, _, _) = certified_mu(bp, &p1, &p2)?;
+    Ok((BoundSolution { mu, optimal: false, p1, p2, min_eig_norm: f64::NAN, solver: String::new() }, mu))
+}
+
+/// The (uncertified) P̃ = blkdiag(P̃1, P̃2) of [`constructive`].
+fn constructive_p(bp: &BoundProblem<'_>) -> Result<(Mat<f64>, Mat<f64>)> {
     let n1 = bp.n1;
     let m = bp.g_tilde_c.nrows() - n1;
     let g11 = bp.g_tilde_c.submatrix(0, 0, n1, n1);
@@ -264,8 +395,7 @@ fn constructive(bp: &BoundProblem<'_>) -> Result<(BoundSolution, f64)> {
     let p1 = sym_part(odsmc_lti::mateqn::dlyap_t(g11, Mat::<f64>::identity(n1, n1).as_ref())?.as_ref());
     let cross = g11.transpose() * &p1 * g12;
     let p2 = sym_part((g12.transpose() * &p1 * g12 + cross.transpose() * &cross + Mat::<f64>::identity(m, m)).as_ref());
-    let (mu, _, _) = certified_mu(bp, &p1, &p2)?;
-    Ok((BoundSolution { mu, optimal: false, p1, p2, min_eig_norm: f64::NAN, solver: String::new() }, mu))
+    Ok((p1, p2))
 }
 
 /// Certified μ of a given P̃: the smallest μ for which the constraints hold exactly at this P̃,
