@@ -26,7 +26,7 @@
 //! reported.
 
 use crate::error::{DesignError, Result};
-use odsmc_lti::linalg::{EPS, frobenius, inverse, max_abs, max_abs_diff, rank, singular_values, vstack};
+use odsmc_lti::linalg::{EPS, frobenius, inverse, max_abs, max_abs_diff, norm2, rank, singular_values, vstack};
 use odsmc_lti::{Mat, MatRef};
 
 /// Residuals of the canonical-form identities, each relative to the size of the data.
@@ -197,6 +197,18 @@ fn fliplr(m: MatRef<'_, f64>) -> Mat<f64> {
     Mat::from_fn(m.nrows(), c, |i, j| m[(i, c - 1 - j)])
 }
 
+/// The numerical rank of L H = C G⁻¹ H for assumption A2, with a tolerance on the scale of the
+/// factors: the computed product carries absolute errors of order ε‖L‖‖H‖, so singular values
+/// below `100 · max(n, p) · ε · ‖L‖₂ ‖H‖₂` count as zero. (A tolerance relative to ‖L H‖ itself
+/// would call any rounding residue full rank: for m = 1 the single singular value is always
+/// "large" relative to itself, and a plant with an exact zero at the origin would pass A2.)
+pub fn rank_lh(l: MatRef<'_, f64>, h: MatRef<'_, f64>) -> Result<usize> {
+    let lh = l * h;
+    let scale = norm2(l)? * norm2(h)?;
+    let tol = 100.0 * (l.nrows().max(l.ncols()) as f64) * EPS * scale;
+    Ok(singular_values(lh.as_ref())?.iter().filter(|&&s| s > tol).count())
+}
+
 /// Validates A1 and A2 and returns L = C G⁻¹.
 pub(crate) fn fictitious_output(g: MatRef<'_, f64>, h: MatRef<'_, f64>, c: MatRef<'_, f64>) -> Result<Mat<f64>> {
     let (n, m, p) = (g.nrows(), h.ncols(), c.nrows());
@@ -219,8 +231,7 @@ pub(crate) fn fictitious_output(g: MatRef<'_, f64>, h: MatRef<'_, f64>, c: MatRe
         other => other.into(),
     })?;
     let l = c * &ginv;
-    let lh = &l * h;
-    let r = rank(lh.as_ref(), None)?;
+    let r = rank_lh(l.as_ref(), h)?;
     if r < m {
         return Err(DesignError::AssumptionA2 { rank: r, m });
     }

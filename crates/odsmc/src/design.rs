@@ -288,6 +288,12 @@ pub fn design(plant: &StateSpace, req: &DesignRequest) -> Result<Design> {
         Method::Static | Method::StaticIntegral => {
             let (surface, system, controller, tracking) = if req.method == Method::Static {
                 let s = design_surface(plant.a(), plant.b(), plant.c(), &req.surface, req.coordinates)?;
+                // §3.2 and step 1 of §3.3.4: (G, H) controllable, checked after A1 and A2 (the
+                // integral path checks its augmented pair, Lemma 5.3.1).
+                let st = odsmc_lti::analysis::controllability_staircase(plant.a(), plant.b(), None)?;
+                if st.controllable_dim < n {
+                    return Err(DesignError::NotControllable { modes: crate::error::fmt_cs(&st.uncontrollable_modes) });
+                }
                 let controller = Controller::static_gain(plant.ts().unwrap_or(1.0), s.gain.clone())?;
                 (s, plant_system(plant), controller, None)
             } else {

@@ -9,7 +9,7 @@
 
 use crate::error::Result;
 use odsmc_lti::analysis::{is_controllable, is_observable, uncontrollable_modes};
-use odsmc_lti::linalg::{EPS, inverse, rank, rcond, singular_values};
+use odsmc_lti::linalg::{EPS, inverse, rcond, singular_values};
 use odsmc_lti::zeros::invariant_zeros;
 use odsmc_lti::{Mat, StateSpace, c64};
 
@@ -74,7 +74,7 @@ pub fn analyse(plant: &StateSpace) -> Result<Existence> {
         let ginv = inverse("G", g, "A1")?;
         let l = c * &ginv;
         let lh = &l * h;
-        let r = rank(lh.as_ref(), None)?;
+        let r = crate::canonical::rank_lh(l.as_ref(), h)?;
         let fz = invariant_zeros(g, h, l.as_ref(), Mat::<f64>::zeros(p, m).as_ref())?;
         (r == m, Some(r), singular_values(lh.as_ref())?, Some(fz.finite))
     } else {

@@ -241,9 +241,18 @@ pub fn best_scalar_k(form: &CanonicalForm, intervals: &[(f64, f64)]) -> Result<(
         }
     }
     if best.1 >= 1.0 {
+        // No stabilising interval: report the smallest spectral radius on a wide scan of K
+        // (0 and ±10^e, e = −3 … 6) rather than the infinity of the empty search.
+        let scan = std::iter::once(0.0)
+            .chain((-30..=60).flat_map(|e| {
+                let k = 10f64.powf(f64::from(e) / 10.0);
+                [k, -k]
+            }))
+            .map(rho)
+            .fold(f64::INFINITY, f64::min);
         return Err(DesignError::UnstableSlidingMotion {
-            spectral_radius: best.1,
-            hint: ": no stabilising scalar K exists".into(),
+            spectral_radius: best.1.min(scan),
+            hint: ": no stabilising scalar K exists (the root locus of Ḡ11 − Ḡ12 K L̄1 in K never enters the unit disc; the value is the smallest radius on a scan of K)".into(),
         });
     }
     Ok(best)
