@@ -47,8 +47,32 @@ enum Command {
     BenchSuite(odsmc_cli::commands::bench_suite::Args),
 }
 
+/// Restores the default action of SIGPIPE, so that `odsmc design … | head` ends quietly when
+/// the reader closes the pipe instead of panicking in `println!` (Rust ignores SIGPIPE by
+/// default). Only for the commands that write reports: the network commands (`fly`, `rig`,
+/// `run`) keep SIGPIPE ignored, so that a peer closing a socket is an I/O error they handle,
+/// not the end of the process.
+#[cfg(unix)]
+fn default_sigpipe() {
+    unsafe extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13; // the same on Linux, macOS and the BSDs
+    const SIG_DFL: usize = 0;
+    // SAFETY: `signal` from the C library, with a valid signal number and the default handler.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn default_sigpipe() {}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if !matches!(cli.command, Command::Fly(_) | Command::Rig(_) | Command::Run(_)) {
+        default_sigpipe();
+    }
     let result: anyhow::Result<ExitCode> = match cli.command {
         Command::Analyze(a) => odsmc_cli::commands::analyze::run(a),
         Command::Design(a) => odsmc_cli::commands::design::run(a),

@@ -17,10 +17,14 @@ pub fn complex_json(v: &[c64]) -> Value {
     Value::Array(v.iter().map(|z| json!([z.re, z.im])).collect())
 }
 
-/// A complex number for humans: `0.9`, `0.8018 ± 0.1032i` is written as two entries.
+/// A complex number for humans: `0.9`, `0.8018 ± 0.1032i` is written as two entries. An
+/// imaginary part that would print as `±0.000000i` (a numerically split repeated real pole) is
+/// left out, and so is the sign of a real part that prints as zero; the JSON keeps the exact
+/// values.
 pub fn fmt_c(z: c64) -> String {
-    if z.im == 0.0 {
-        format!("{:.6}", z.re)
+    if format!("{:.6}", z.im.abs()) == "0.000000" {
+        let re = format!("{:.6}", z.re);
+        if re == "-0.000000" { "0.000000".into() } else { re }
     } else {
         format!("{:.6}{}{:.6}i", z.re, if z.im < 0.0 { "-" } else { "+" }, z.im.abs())
     }

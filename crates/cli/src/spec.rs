@@ -295,6 +295,9 @@ fn lti_problem(e: &odsmc_lti::LtiError) -> String {
 /// # Errors
 /// [`SpecError`] naming the key and the problem.
 pub fn parse(text: &str, path: &str) -> Result<Loaded, SpecError> {
+    if is_flight_spec(text) {
+        return flight_plant(text, path);
+    }
     let spec: Spec = toml::from_str(text)
         .map_err(|e| SpecError::Parse { path: path.into(), message: e.to_string().trim_end().to_string() })?;
     let inv = |key: &str, problem: String| SpecError::Invalid { path: path.into(), key: key.into(), problem };
@@ -349,6 +352,57 @@ pub fn parse(text: &str, path: &str) -> Result<Loaded, SpecError> {
         None => None,
     };
     Ok(Loaded { path: path.into(), spec, plant: discrete, continuous })
+}
+
+/// A flight spec (`odsmc fly`, [`crate::fly::spec`]) is recognised by its `[aircraft]` table.
+fn is_flight_spec(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("aircraft"))
+}
+
+/// A flight spec as a plant spec: the F-16 (the public stand-in for the HIRM) trimmed at the
+/// design condition, its reduced (α, q, θ) model with input δe and output θ (§7.3), discretised
+/// by ZOH at the design's sample time, and the spec's dynamic tracking ODSMC (§6.3) as the
+/// `[design]`. `odsmc analyze`, `design` and `export` then treat the fighter like any plant.
+fn flight_plant(text: &str, path: &str) -> Result<Loaded, SpecError> {
+    use crate::fly::spec::{FlightSpec, Pole};
+    use odsmc_sim::models::f16::{F16Longitudinal, pitch_model};
+    let f = FlightSpec::parse(text, path)?;
+    let inv = |key: &str, problem: String| SpecError::Invalid { path: path.into(), key: key.into(), problem };
+    let condition = f.design_condition();
+    let trim = condition.trim().map_err(|e| inv("design.condition", format!("trim failed: {e}")))?;
+    let model = F16Longitudinal::new(trim.condition.xcg)
+        .and_then(|ac| pitch_model(&ac, &trim))
+        .map_err(|e| inv("design.condition", format!("linearisation failed: {e}")))?;
+    let ts = f.design.sample_time;
+    let plant = model.c2d(ts).map_err(|e| inv("design.sample_time", format!("zero-order hold failed: {e}")))?;
+    let poles = |v: &[Pole]| {
+        v.iter()
+            .map(|p| match *p {
+                Pole::Real(x) => PoleSpec::Real(x),
+                Pole::Complex(z) => PoleSpec::Complex(z),
+            })
+            .collect::<Vec<_>>()
+    };
+    let design = DesignSpec {
+        method: Some("dynamic-integral".into()),
+        omega_poles: Some(poles(&f.design.omega_poles)),
+        sliding_poles: Some(poles(&f.design.sliding_poles)),
+        sr: Some(MatrixOrScalar::Scalar(f.design.sr)),
+        ..DesignSpec::default()
+    };
+    let spec = Spec {
+        name: Some(f.name.clone()),
+        description: Some(format!(
+            "F-16 longitudinal model of Stevens & Lewis (stand-in for the HIRM) trimmed at {} and \
+             linearised to (α, q, θ) → θ, τ = {ts} s: dynamic tracking ODSMC of §6.3 by the §7.3 method",
+            condition.label()
+        )),
+        plant: None,
+        design: Some(design),
+        robustness: None,
+        scenario: Vec::new(),
+    };
+    Ok(Loaded { path: path.into(), spec, plant, continuous: Some(model) })
 }
 
 fn sys_err(path: &str, e: &odsmc_lti::LtiError) -> SpecError {

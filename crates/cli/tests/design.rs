@@ -152,3 +152,47 @@ fn errors_name_the_assumption_and_exit_codes_distinguish_them() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("stabilising intervals"));
 }
+
+/// Every shipped spec designs, its closed loop is stable and verified, and `analyze` accepts it —
+/// the fighter flight specs too (trimmed and linearised to the §7.3 pitch model).
+#[test]
+fn every_shipped_example_analyses_and_designs() {
+    let mut specs: Vec<PathBuf> = std::fs::read_dir(example(""))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    specs.sort();
+    assert!(specs.len() >= 10, "{specs:?}");
+    for spec in &specs {
+        let out = odsmc().arg("analyze").arg(spec).arg("--json").output().unwrap();
+        assert!(out.status.success(), "analyze {}: {}", spec.display(), String::from_utf8_lossy(&out.stderr));
+        let j = design_json(spec);
+        let poles = j["closed_loop_poles"].as_array().unwrap();
+        let radius = poles.iter().map(|p| p[0].as_f64().unwrap().hypot(p[1].as_f64().unwrap())).fold(0.0, f64::max);
+        assert!(radius < 1.0, "{}: closed-loop spectral radius {radius}", spec.display());
+        assert_eq!(j["robustness"]["verified"], true, "{}: {}", spec.display(), j["robustness"]);
+    }
+}
+
+#[test]
+fn flight_spec_designs_the_pitch_model() {
+    let j = design_json(&example("fighter.toml"));
+    assert_eq!(j["method"], "dynamic-integral");
+    let c = &j["controller"];
+    // (α, q, θ) plant, one input (δe), one output (θ): integrator + compensator of order n − m = 2.
+    assert_eq!(c["order"], 3);
+    assert_eq!(c["sample_time"], 0.025);
+    assert_eq!(j["closed_loop_poles"].as_array().unwrap().len(), 6);
+    let mut poles: Vec<f64> =
+        j["closed_loop_poles"].as_array().unwrap().iter().map(|p| p[0].as_f64().unwrap()).collect();
+    poles.sort_by(f64::total_cmp);
+    // {0} ∪ σ(G̃m) = {0.9, 0.95, 0.97} ∪ σ(G11 − ΩTG21) = {0.97, 0.98}; the double pole at 0.97
+    // splits by ≈ √ε.
+    for (p, want) in poles.iter().zip([0.0, 0.9, 0.95, 0.97, 0.97, 0.98]) {
+        assert!((p - want).abs() < 1e-6, "{poles:?}");
+    }
+    let out = odsmc().arg("simulate").arg(example("fighter.toml")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("odsmc example fighter"));
+}

@@ -74,6 +74,15 @@ pub struct Args {
 /// [`SpecError::Invalid`] naming `scenario` (none given) or `scenario[NAME]` / `scenario[INDEX]`
 /// (unknown key, wrong type, duplicate name).
 pub fn scenarios(l: &Loaded) -> Result<Vec<Scenario>, SpecError> {
+    if l.spec.plant.is_none() {
+        // Only flight specs load without a [plant] table (`spec::parse`).
+        return Err(l.invalid(
+            "aircraft",
+            "a flight spec has no [[scenario]] tables: fly the nonlinear aircraft with `odsmc example fighter` \
+             (manoeuvres N1–N4), `odsmc fly` (piloted) or `odsmc replay` (scripted); `odsmc design` and \
+             `odsmc export` take its linearised pitch model",
+        ));
+    }
     if l.spec.scenario.is_empty() {
         return Err(l.invalid(
             "scenario",
