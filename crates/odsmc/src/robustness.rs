@@ -200,8 +200,12 @@ fn ladder(
         );
         match &sol.status {
             Status::Infeasible => {
+                // The certificate proves that no P̃ lies within its radius of the origin (in the
+                // natural units of the data, odsmc_lmi::verify); a feasible P̃ beyond it (a
+                // very large μ) is not excluded, so the ladder goes on.
                 *infeasible = true;
-                log.push(format!("{summary}, infeasible (certificate verified)"));
+                let radius = sol.verification.certificate.as_ref().map_or(f64::NAN, |c| c.radius);
+                log.push(format!("{summary}, infeasible within radius {radius:.1e} (certificate verified)"));
                 continue;
             }
             Status::Unbounded => {
@@ -367,8 +371,10 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
         None if infeasible => Err(DesignError::Robustness {
             section: bp.section.into(),
             detail:
-                "the LMI is infeasible (certificate verified): no P̃ of the required structure exists for this design"
-                    .into(),
+                "the LMI is infeasible (certificate verified): no P̃ of the required structure exists for this design \
+                 within the certificate's radius (a bound beyond it would be ρ₁ ≈ 0 in practice); solver log: "
+                    .to_string()
+                    + &log.join("; "),
         }),
         None => Err(DesignError::Robustness {
             section: bp.section.into(),
@@ -378,8 +384,11 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
 }
 
 /// The P̃ of the existence proof (Prop. 3.3.2): P̃1 solves P̃1 − G̃11ᵀP̃1G̃11 = I and
-/// P̃2 = G̃12ᵀP̃1G̃12 + (G̃11ᵀP̃1G̃12)ᵀ(G̃11ᵀP̃1G̃12) + I, so that Q̃ of (3.3.22) is positive definite
-/// by the Schur complement. Returns the candidate and its certified μ.
+/// P̃2 = G̃12ᵀP̃1G̃12 + Q̃12ᵀ Q̃11⁻¹ Q̃12 + I with Q̃11 = P̃1 − G̃11ᵀP̃1G̃11 (≈ I) and
+/// Q̃12 = −G̃11ᵀP̃1G̃12, so that Q̃ of (3.3.22) is positive definite by the Schur complement.
+/// Q̃11 is the one computed from the returned P̃1, not the I it solves for, so that the Schur
+/// complement is I up to rounding even when P̃1 is large and the Stein solve inexact (poles of
+/// G̃11 near the unit circle). Returns the candidate and its certified μ.
 fn constructive(bp: &BoundProblem<'_>) -> Result<(BoundSolution, f64)> {
     let (p1, p2) = constructive_p(bp)?;
     let (mu, _, _) = certified_mu(bp, &p1, &p2)?;
@@ -393,8 +402,10 @@ fn constructive_p(bp: &BoundProblem<'_>) -> Result<(Mat<f64>, Mat<f64>)> {
     let g11 = bp.g_tilde_c.submatrix(0, 0, n1, n1);
     let g12 = bp.g_tilde_c.submatrix(0, n1, n1, m);
     let p1 = sym_part(odsmc_lti::mateqn::dlyap_t(g11, Mat::<f64>::identity(n1, n1).as_ref())?.as_ref());
+    let q11 = sym_part((&p1 - g11.transpose() * &p1 * g11).as_ref());
     let cross = g11.transpose() * &p1 * g12;
-    let p2 = sym_part((g12.transpose() * &p1 * g12 + cross.transpose() * &cross + Mat::<f64>::identity(m, m)).as_ref());
+    let x = solve("Q̃11", q11.as_ref(), cross.as_ref(), "constructive P̃ (Prop. 3.3.2)")?;
+    let p2 = sym_part((g12.transpose() * &p1 * g12 + cross.transpose() * &x + Mat::<f64>::identity(m, m)).as_ref());
     Ok((p1, p2))
 }
 
@@ -640,4 +651,60 @@ pub fn bound_sdp(
     let (mu, _, _) = certified_mu(&bp, &sol.p1, &sol.p2)?;
     let rel = (mu - sol.mu).abs() / sol.mu.abs().max(f64::MIN_POSITIVE);
     Ok(SdpBound { mu, optimal: sol.optimal && rel <= 1e-4, p_tilde1: sol.p1, p_tilde2: sol.p2 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The constructive P̃ of Prop. 3.3.2 makes Q̃ positive definite, also when G̃11 has a pole
+    /// near the unit circle (P̃1 large, the Stein solve inexact): the Schur complement is formed
+    /// from the Q̃11 actually computed. Tolerance: λ_min(Q̃) ≥ 1/2 where exact arithmetic gives
+    /// the Schur complement I and Q̃11 = I.
+    #[test]
+    fn constructive_p_makes_q_positive_definite() {
+        for pole in [0.5, 0.99, 0.9999] {
+            // G̃11 = V diag(pole, −0.3, 0.7 ± 0.2i) V⁻¹ with a non-normal V, G̃12 dense.
+            let d = Mat::from_fn(4, 4, |i, j| match (i, j) {
+                (0, 0) => pole,
+                (1, 1) => -0.3,
+                (2, 2) | (3, 3) => 0.7,
+                (2, 3) => 0.2,
+                (3, 2) => -0.2,
+                _ => 0.0,
+            });
+            let v = Mat::from_fn(4, 4, |i, j| if i == j { 1.0 } else { 0.6 / (1.0 + (i + 2 * j) as f64) });
+            let g11 = &v * &d * inverse("V", v.as_ref(), "test").unwrap();
+            let gc = Mat::from_fn(6, 6, |i, j| match (i, j) {
+                (i, j) if i < 4 && j < 4 => g11[(i, j)],
+                (i, j) if i < 4 => 1.0 + 0.5 * (i as f64) - 0.7 * (j as f64),
+                _ => 0.0,
+            });
+            let (h2, eye) = (Mat::<f64>::identity(2, 2), Mat::<f64>::identity(6, 6));
+            let bp = BoundProblem {
+                g_tilde_c: gc.as_ref(),
+                n1: 4,
+                h2: h2.as_ref(),
+                r: eye.as_ref(),
+                nsel: eye.as_ref(),
+                section: "test",
+            };
+            let (p1, p2) = constructive_p(&bp).unwrap();
+            let pt = blkdiag(&[p1.as_ref(), p2.as_ref()]);
+            let qt = sym_part((&pt - gc.transpose() * &pt * &gc).as_ref());
+            let lmin = min_eig_sym(qt.as_ref()).unwrap();
+            assert!(lmin > 0.0, "pole {pole}: λ_min(Q̃) = {lmin:e}");
+            // Schur complement of Q̃11 in Q̃, which the construction makes I.
+            let (q11, q12, q22) = (qt.submatrix(0, 0, 4, 4), qt.submatrix(0, 4, 4, 2), qt.submatrix(4, 4, 2, 2));
+            let schur = q22 - q12.transpose() * solve("Q̃11", q11, q12, "test").unwrap();
+            let smin = min_eig_sym(sym_part(schur.as_ref()).as_ref()).unwrap();
+            assert!(smin >= 0.5, "pole {pole}: λ_min(Schur complement) = {smin:e}");
+            // At 0.9999 μ ≈ λ_max(P̃2)/λ_min(Q̃) ≈ 1e19 and RᵀQ̃R is too ill-conditioned to
+            // certify in f64 (a refused solve, not a wrong bound).
+            if pole < 0.999 {
+                let (mu, ..) = certified_mu(&bp, &p1, &p2).unwrap();
+                assert!(mu.is_finite() && mu > 0.0, "pole {pole}: μ = {mu}");
+            }
+        }
+    }
 }
