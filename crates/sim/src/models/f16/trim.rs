@@ -113,7 +113,11 @@ impl TrimCondition {
         if !(self.vt_m_s.is_finite() && self.vt_m_s > 0.0) {
             return Err(F16Error::InvalidArgument {
                 name: "V_t".into(),
-                reason: format!("the true airspeed must be finite and positive, got {} m/s", self.vt_m_s),
+                reason: format!(
+                    "the true airspeed must be finite and positive, got {} ft/s ({} m/s)",
+                    short(self.vt_ft_s()),
+                    short(self.vt_m_s)
+                ),
             });
         }
         if !self.alt_m.is_finite() {
@@ -126,7 +130,10 @@ impl TrimCondition {
         if !(self.gamma_rad.is_finite() && self.gamma_rad.abs() < std::f64::consts::FRAC_PI_2) {
             return Err(F16Error::InvalidArgument {
                 name: "gamma".into(),
-                reason: format!("the flight-path angle must satisfy |γ| < 90°, got {}°", self.gamma_rad.to_degrees()),
+                reason: format!(
+                    "the flight-path angle must satisfy |γ| < 90°, got {}°",
+                    short(self.gamma_rad.to_degrees())
+                ),
             });
         }
         let alt_ft = self.alt_ft();
@@ -457,11 +464,22 @@ fn no_trim(c: &TrimCondition, values: &[Result<Balance, Infeasible>]) -> F16Erro
             c.vt_m_s,
             c.alt_ft(),
             c.xcg,
-            c.gamma_rad.to_degrees(),
+            short(c.gamma_rad.to_degrees()),
             values.len(),
             values.len() - el - hi - lo,
         ),
     }
+}
+
+/// A number for messages: at most 6 decimals, trailing zeros dropped, so that a value that went
+/// through a unit conversion (−60° → rad → °) prints as the user typed it.
+fn short(x: f64) -> String {
+    if !x.is_finite() {
+        return x.to_string();
+    }
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
 }
 
 #[cfg(test)]
