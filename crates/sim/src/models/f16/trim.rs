@@ -612,7 +612,7 @@ mod tests {
         let e = TrimCondition::from_imperial(-1.0, 0.0).validate().unwrap_err();
         assert_eq!(
             e.to_string(),
-            "invalid argument V_t: the true airspeed must be finite and positive, got -0.3048 m/s"
+            "invalid argument V_t: the true airspeed must be finite and positive, got -1 ft/s (-0.3048 m/s)"
         );
         assert!(matches!(trim(&TrimCondition::from_imperial(502.0, 60_000.0)), Err(F16Error::OutOfEnvelope { .. })));
         assert!(matches!(trim(&TrimCondition::from_imperial(502.0, -100.0)), Err(F16Error::OutOfEnvelope { .. })));
