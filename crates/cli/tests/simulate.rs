@@ -194,19 +194,16 @@ fn lyapunov_function_decreases_for_every_method_in_col_xc_xp() {
     }
 }
 
+/// `odsmc simulate SPEC --csv CSV --plot PLOT`.
+fn simulate_csv_plot(spec: &Path, csv: &Path, plot: &Path) -> std::process::Output {
+    odsmc().arg("simulate").arg(spec).arg("--csv").arg(csv).arg("--plot").arg(plot).output().unwrap()
+}
+
 #[test]
 fn several_scenarios_write_one_file_each_and_plots_follow_the_extension() {
     let dir = tmp_dir("files");
     let spec = examples().join("sharav_schapiro_integral.toml");
-    let out = odsmc()
-        .arg("simulate")
-        .arg(&spec)
-        .arg("--csv")
-        .arg(dir.join("ss.csv"))
-        .arg("--plot")
-        .arg(dir.join("ss.svg"))
-        .output()
-        .unwrap();
+    let out = simulate_csv_plot(&spec, &dir.join("ss.csv"), &dir.join("ss.svg"));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let names: Vec<String> = scenarios(&spec::load(&spec).unwrap()).unwrap().into_iter().map(|s| s.name).collect();
     assert!(names.len() >= 2);
@@ -345,15 +342,7 @@ fn an_unwritable_output_fails_before_any_file_is_written() {
     // Several scenarios, a good --csv folder and a missing --plot folder: no CSV may be left behind.
     let dir = tmp_dir("preflight");
     let spec = examples().join("sharav_schapiro_integral.toml");
-    let out = odsmc()
-        .arg("simulate")
-        .arg(&spec)
-        .arg("--csv")
-        .arg(dir.join("ss.csv"))
-        .arg("--plot")
-        .arg(dir.join("missing").join("ss.png"))
-        .output()
-        .unwrap();
+    let out = simulate_csv_plot(&spec, &dir.join("ss.csv"), &dir.join("missing").join("ss.png"));
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("does not exist") && err.contains("missing"), "{err}");

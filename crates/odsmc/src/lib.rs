@@ -59,6 +59,7 @@ pub mod design;
 pub mod dynamic;
 pub mod error;
 pub mod existence;
+pub mod hinf;
 pub mod integral;
 pub mod robustness;
 pub mod static_odsmc;

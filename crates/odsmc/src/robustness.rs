@@ -115,6 +115,7 @@ struct BoundProblem<'a> {
     section: &'a str,
 }
 
+#[derive(Clone)]
 struct BoundSolution {
     mu: f64,
     optimal: bool,
@@ -308,11 +309,94 @@ fn recentred(
     ladder(&hat, bp, &back, &format!("re-centred {round}, "), log, infeasible)
 }
 
+/// Relative gap between a certified μ and the H∞ lower bound within which the certified μ counts
+/// as the confirmed optimum.
+const HINF_GAP: f64 = 1e-4;
+
+/// The H∞ path of [`crate::hinf`]: μ_lb = ‖T‖²∞ (a rigorous lower bound on the optimal μ: the
+/// SDP's optimum equals it) and, if the bounded-real Riccati equation yields a P̃ that passes the
+/// certification, that candidate with its certified μ. `None` if the peak gain could not be
+/// evaluated (R or H2 singular, non-finite data).
+fn hinf_bound(bp: &BoundProblem<'_>) -> Option<(f64, Option<(f64, BoundSolution)>)> {
+    let n1 = bp.n1;
+    let m = bp.g_tilde_c.nrows() - n1;
+    let a = bp.g_tilde_c.submatrix(0, 0, n1, n1);
+    let r_inv = inverse("R", bp.r, "H∞ form of the bound").ok()?;
+    let h2_inv = inverse("H2", bp.h2, "H∞ form of the bound").ok()?;
+    let cd = bp.nsel * &r_inv;
+    let c = cd.submatrix(0, 0, cd.nrows(), n1).to_owned();
+    let d = cd.submatrix(0, n1, cd.nrows(), m) * bp.h2;
+    let b = bp.g_tilde_c.submatrix(0, n1, n1, m) * bp.h2;
+    let peak = crate::hinf::peak_gain(a, b.as_ref(), c.as_ref(), d.as_ref())?;
+    let mu_lb = peak.gain * peak.gain;
+    if !(mu_lb.is_finite() && mu_lb > 0.0) {
+        return None;
+    }
+    let m2 = sym_part((h2_inv.transpose() * &h2_inv).as_ref());
+    let scale = (c.transpose() * &c).norm_max().max(1.0);
+    // δ: how far above ‖T‖²∞ the Riccati equation is solved (it has no solution below, and its
+    // solution degenerates at the norm); ε: the strictness added to CᵀC, which keeps RᵀQ̃R
+    // invertible in f64 when N selects only part of the state (dynamic designs).
+    for delta in [1e-7, 1e-5, 1e-3, 1e-1, 1.0] {
+        for eps in [1e-9 * scale, 1e-6 * scale, 1e-3 * scale] {
+            let mu = mu_lb * (1.0 + delta);
+            let Some(p1) = crate::hinf::bounded_real_riccati(a, b.as_ref(), c.as_ref(), d.as_ref(), mu, eps) else {
+                break; // a larger ε only raises the norm to beat: try a larger δ
+            };
+            let p2 = &m2 * mu;
+            let Ok((mu_c, qt, _)) = certified_mu(bp, &p1, &p2) else { continue };
+            let rqr = sym_part((bp.r.transpose() * &qt * bp.r - bp.nsel.transpose() * bp.nsel).as_ref());
+            let min_eig_norm = min_eig_sym(rqr.as_ref()).unwrap_or(f64::NAN);
+            let optimal = mu_c <= mu_lb * (1.0 + HINF_GAP);
+            let solver = format!(
+                "H∞ form: μ ≥ ‖T‖²∞ = {mu_lb:.6e} (peak at ω = {:.4e} rad/sample), bounded-real Riccati at \
+                 μ(1 + {delta:.0e}), ε = {eps:.0e}: certified μ = {mu_c:.6e}",
+                peak.omega
+            );
+            return Some((mu_lb, Some((mu_c, BoundSolution { mu: mu_c, optimal, p1, p2, min_eig_norm, solver }))));
+        }
+    }
+    Some((mu_lb, None))
+}
+
 fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     let mut log = Vec::new();
+    let large = bp.g_tilde_c.nrows() >= LARGE;
+    let run_hinf = |log: &mut Vec<String>| {
+        let h = hinf_bound(bp);
+        match &h {
+            Some((_, Some((_, c)))) => log.push(c.solver.clone()),
+            Some((mu_lb, None)) => log.push(format!("H∞ form: μ ≥ ‖T‖²∞ = {mu_lb:.6e}; no certified Riccati solution")),
+            None => log.push("H∞ form: not evaluated (R or H2 singular)".into()),
+        }
+        h
+    };
+    // Large problems start with the H∞ path and stop there when it confirms the optimum (an
+    // interior-point SDP of ≈ n²/2 unknowns costs seconds to minutes there; this costs O(n³)).
+    // Small ones start with the SDP, whose confirmed optimum needs nothing more.
+    let mut hinf = if large { run_hinf(&mut log) } else { None };
+    if let Some((_, Some((_, h)))) = &hinf {
+        if h.optimal {
+            let mut h = h.clone();
+            h.solver = log.join("; ");
+            return Ok(h);
+        }
+    }
     let mut infeasible = false;
     let identity = |a: &Mat<f64>, b: &Mat<f64>| (a.clone(), b.clone());
     let mut best = ladder(bp, bp, &identity, "", &mut log, &mut infeasible)?;
+    if !large && best.as_ref().is_none_or(|(_, b)| !b.optimal) {
+        hinf = run_hinf(&mut log);
+        if let Some((_, Some((mu_h, h)))) = &hinf {
+            if h.optimal && best.as_ref().is_none_or(|(mu_b, _)| *mu_h <= *mu_b) {
+                let mut h = h.clone();
+                h.solver = log.join("; ");
+                return Ok(h);
+            }
+        }
+    }
+    let mu_lb = hinf.as_ref().map(|(l, _)| *l);
+    let hinf_candidate = hinf.and_then(|(_, c)| c);
     // The constructive proof of Prop. 3.3.2 / (4.3.28)–(4.3.29) always yields a valid P̃: P̃1 from
     // the Stein equation P̃1 − G̃11ᵀP̃1G̃11 = I and P̃2 from the Schur complement (3.3.24) plus I.
     // Its certified μ is a (usually conservative) bound that needs no SDP; keep it if it is better.
@@ -361,6 +445,27 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
         }
         if !improved || (mu0 - mu1) <= 1e-9 * mu0 {
             break;
+        }
+    }
+    // The H∞ candidate replaces the SDP's point only if its certified μ is lower; the lower bound
+    // μ_lb confirms whichever is kept as the optimum when it is within HINF_GAP of it.
+    if let Some((mu_h, h)) = hinf_candidate {
+        if best.as_ref().is_none_or(|(mu_b, _)| mu_h < *mu_b * (1.0 - 1e-9)) {
+            best = Some((mu_h, h));
+        }
+    }
+    if let (Some(lb), Some((mu_b, b))) = (mu_lb, best.as_mut()) {
+        if *mu_b <= lb * (1.0 + HINF_GAP) {
+            if !b.optimal {
+                log.push(format!("optimum confirmed by the H∞ lower bound (gap {:.1e})", *mu_b / lb - 1.0));
+            }
+            b.optimal = true;
+            b.mu = *mu_b;
+        }
+        if *mu_b < lb * (1.0 - 1e-6) {
+            log.push(format!(
+                "inconsistent: certified μ = {mu_b:.6e} below the H∞ lower bound {lb:.6e} (report this as a bug)"
+            ));
         }
     }
     match best {
@@ -706,5 +811,84 @@ mod tests {
                 assert!(mu.is_finite() && mu > 0.0, "pole {pole}: μ = {mu}");
             }
         }
+    }
+
+    /// Seeded random bound problems G̃c = [[A, B], [0, 0]] with ρ(A) = `radius`, R dense, N = I or
+    /// the first rows of I (the dynamic designs' partial selection).
+    fn random_problem(
+        seed: u64,
+        n1: usize,
+        m: usize,
+        rows: usize,
+        radius: f64,
+    ) -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let n = n1 + m;
+        let a = Mat::from_fn(n1, n1, |_, _| rng.random_range(-1.0..1.0));
+        let rho = odsmc_lti::linalg::spectral_radius(a.as_ref()).unwrap();
+        let gc = Mat::from_fn(n, n, |i, j| match (i < n1, j < n1) {
+            (true, true) => a[(i, j)] * radius / rho,
+            (true, false) => rng.random_range(-1.0..1.0),
+            _ => 0.0,
+        });
+        let h2 = Mat::from_fn(m, m, |i, j| if i == j { 1.0 } else { 0.0 } + rng.random_range(-0.3..0.3));
+        let r = Mat::from_fn(n, n, |i, j| if i == j { 2.0 } else { 0.0 } + rng.random_range(-1.0..1.0));
+        let nsel = Mat::from_fn(rows, n, |i, j| if i == j { 1.0 } else { 0.0 });
+        (gc, h2, r, nsel)
+    }
+
+    /// The optimal μ of the SDP equals ‖T‖²∞ (module docs of `crate::hinf`): on random problems
+    /// the H∞ lower bound agrees with the SDP's confirmed optimum to 1e-5 relative (the SDP's
+    /// accuracy), never exceeds a certified μ, and the Riccati candidate is certified within
+    /// HINF_GAP of it.
+    #[test]
+    fn sdp_optimum_equals_the_squared_hinf_norm() {
+        let mut compared = 0;
+        for seed in 0..12u64 {
+            let (n1, m) = (2 + (seed as usize % 4), 1 + (seed as usize % 2));
+            let rows = if seed % 3 == 0 { n1 } else { n1 + m };
+            let (gc, h2, r, nsel) = random_problem(seed, n1, m, rows, 0.9);
+            let bp = BoundProblem {
+                g_tilde_c: gc.as_ref(),
+                n1,
+                h2: h2.as_ref(),
+                r: r.as_ref(),
+                nsel: nsel.as_ref(),
+                section: "test",
+            };
+            let (mu_lb, cand) = hinf_bound(&bp).expect("H∞ form evaluated");
+            let identity = |a: &Mat<f64>, b: &Mat<f64>| (a.clone(), b.clone());
+            let (mut log, mut inf) = (Vec::new(), false);
+            if let Some((mu_sdp, b)) = ladder(&bp, &bp, &identity, "", &mut log, &mut inf).unwrap() {
+                assert!(mu_sdp >= mu_lb * (1.0 - 1e-9), "seed {seed}: certified SDP μ {mu_sdp} below ‖T‖²∞ {mu_lb}");
+                if b.optimal {
+                    assert!((mu_sdp / mu_lb - 1.0).abs() < 1e-5, "seed {seed}: SDP {mu_sdp} vs ‖T‖²∞ {mu_lb}");
+                    compared += 1;
+                }
+            }
+            let (mu_c, c) = cand.expect("a certified Riccati candidate");
+            assert!(c.optimal && mu_c >= mu_lb && mu_c <= mu_lb * (1.0 + HINF_GAP), "seed {seed}: {mu_c} vs {mu_lb}");
+        }
+        assert!(compared >= 8, "only {compared} confirmed SDP optima to compare");
+    }
+
+    /// A 50-state problem (48 + 2): the H∞ path alone confirms the optimum (no SDP needed).
+    #[test]
+    fn large_problems_take_the_hinf_path() {
+        let (gc, h2, r, nsel) = random_problem(99, 48, 2, 50, 0.95);
+        let bp = BoundProblem {
+            g_tilde_c: gc.as_ref(),
+            n1: 48,
+            h2: h2.as_ref(),
+            r: r.as_ref(),
+            nsel: nsel.as_ref(),
+            section: "test",
+        };
+        let sol = solve_bound(&bp).unwrap();
+        assert!(sol.optimal, "{}", sol.solver);
+        assert!(sol.solver.starts_with("H∞ form") && !sol.solver.contains("Clarabel"), "{}", sol.solver);
+        let (mu, ..) = certified_mu(&bp, &sol.p1, &sol.p2).unwrap();
+        assert!((mu / sol.mu - 1.0).abs() < 1e-12);
     }
 }
