@@ -23,6 +23,12 @@
 //! Dynamic designs (§4.3.3): z = x_p, the plant state in the plant's physical coordinates
 //! (errata 6).
 //!
+//! **H∞ form** ([`crate::hinf`]). The optimal μ of this SDP is ‖T‖²∞ for
+//! T(z) = N R⁻¹ [(zI − G̃11)⁻¹ G̃12; I] H2. Large problems (G̃c of order ≥ 16) are solved that way
+//! first — a peak-gain lower bound and a certified P̃ from the bounded-real Riccati equation, no
+//! SDP when the two agree to 1e-4; smaller ones use it when the SDP ladder does not confirm its
+//! optimum. Either way a certified μ within 1e-4 of the lower bound is reported as optimal.
+//!
 //! Every bound is verified before it is reported: the constraints are re-evaluated in f64 from
 //! the returned P̃ (minimum eigenvalues), μ is recomputed as λ_max(HᵀPH), the structural identity
 //! Hᵀ P = F C G⁻¹ (3.2.9) and Q ≻ 0 (3.2.7) are checked in the original coordinates.
