@@ -62,6 +62,12 @@ fn gain_at(a: MatRef<'_, f64>, b: MatRef<'_, f64>, c: MatRef<'_, f64>, d: MatRef
     });
     let rhs = Mat::from_fn(2 * n, m, |i, j| if i < n { b[(i, j)] } else { 0.0 });
     let x = k.partial_piv_lu().solve(&rhs);
+    // A backward-stable solve: the gain below is exact for a system within rounding of this one.
+    // Refuse the frequency when even that fails (ω within rounding of a pole).
+    let residual = (&k * &x - &rhs).norm_max();
+    if !(residual.is_finite() && residual <= 1e-10 * (k.norm_max() * x.norm_max() + rhs.norm_max())) {
+        return None;
+    }
     let (xr, xi) = (x.submatrix(0, 0, n, m), x.submatrix(n, 0, n, m));
     let gr = c * xr + d;
     let gi = c * xi;
