@@ -393,8 +393,10 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     let mut best = ladder(bp, bp, &identity, "", &mut log, &mut infeasible)?;
     if !large && best.as_ref().is_none_or(|(_, b)| !b.optimal) {
         hinf = run_hinf(&mut log);
-        if let Some((_, Some((mu_h, h)))) = &hinf {
-            if h.optimal && best.as_ref().is_none_or(|(mu_b, _)| *mu_h <= *mu_b) {
+        // Stop here only if the Riccati candidate is within 1e-6 of the lower bound; otherwise
+        // the re-centred SDP below usually gets closer, and the better of the two is kept.
+        if let Some((mu_lb, Some((mu_h, h)))) = &hinf {
+            if *mu_h <= mu_lb * (1.0 + 1e-6) && best.as_ref().is_none_or(|(mu_b, _)| *mu_h <= *mu_b) {
                 let mut h = h.clone();
                 h.solver = log.join("; ");
                 return Ok(h);
@@ -403,6 +405,14 @@ fn solve_bound(bp: &BoundProblem<'_>) -> Result<BoundSolution> {
     }
     let mu_lb = hinf.as_ref().map(|(l, _)| *l);
     let hinf_candidate = hinf.and_then(|(_, c)| c);
+    if best.is_none() {
+        // The SDP gave nothing: the certified H∞ candidate is the centre for the re-centring.
+        if let Some((mu_h, h)) = &hinf_candidate {
+            let mut h = h.clone();
+            h.optimal = false;
+            best = Some((*mu_h, h));
+        }
+    }
     // The constructive proof of Prop. 3.3.2 / (4.3.28)–(4.3.29) always yields a valid P̃: P̃1 from
     // the Stein equation P̃1 − G̃11ᵀP̃1G̃11 = I and P̃2 from the Schur complement (3.3.24) plus I.
     // Its certified μ is a (usually conservative) bound that needs no SDP; keep it if it is better.
