@@ -343,7 +343,7 @@ pub fn summarise(cfg: &Config, cases: &[CaseInfo], chunks: &[ChunkResult]) -> Su
                 rho: 0.0,
                 kind: None,
                 what: format!(
-                    "the design's certificate does not hold on the simulated loop: λ_min(Q) = {:.3e}, cross term {:.3e} (tol {:.0e}), ρ₁ on the loop {:.6} vs design {:.6} (tol {:.0e} relative)",
+                    "the design's certificate does not hold on the simulated loop: λ_min(Q) = {:.3e}, cross term {:.3e} (tol {:.0e}), ρ₁ on the loop {:.6} vs design {:.6} (tol max({:.0e}, 10·κ(Q)·ε) relative)",
                     c.q_min,
                     c.cross_term,
                     model::CROSS_TERM_TOL,

@@ -40,7 +40,15 @@ use odsmc_lti::{Mat, MatRef, StateSpace};
 pub const CROSS_TERM_TOL: f64 = 1e-6;
 /// Relative agreement required between the design's ρ₁ and ρ₁ recomputed on the loop (the two are
 /// the same number computed in two coordinate systems; the LMI layer certifies μ to ≈ 1e-9).
+/// For an ill-conditioned loop Lyapunov matrix the tolerance grows to `10·κ(Q)·ε`
+/// ([`rho1_tolerance`]): each computation inverts Q, whose rounding error is amplified by κ(Q)
+/// (the PVTOL designs have κ(Q) ≈ 1e12–1e13); a wrong certificate differs at O(1), not there.
 pub const RHO1_TOL: f64 = 1e-5;
+
+/// The tolerance of the ρ₁ agreement for a loop Q of condition number `kappa_q` (see [`RHO1_TOL`]).
+pub fn rho1_tolerance(kappa_q: f64) -> f64 {
+    RHO1_TOL.max(10.0 * kappa_q * f64::EPSILON)
+}
 
 /// The design's Lyapunov certificate on the simulated loop.
 #[derive(Debug, Clone)]
@@ -65,7 +73,8 @@ pub struct Certificate {
     pub kappa_p: f64,
     /// P_cl (loop coordinates col(x_p, x_c)).
     pub p: Mat<f64>,
-    /// All checks passed (Q ≻ 0, cross term ≤ [`CROSS_TERM_TOL`], |ρ₁,loop − ρ₁| ≤ [`RHO1_TOL`]·ρ₁).
+    /// All checks passed (Q ≻ 0, cross term ≤ [`CROSS_TERM_TOL`], |ρ₁,loop − ρ₁| ≤
+    /// [`rho1_tolerance`]`(κ(Q))`·ρ₁).
     pub ok: bool,
 }
 
@@ -361,13 +370,23 @@ fn certificate(
     };
     let (_, kappa_p) = inv_sqrt_spd(p.as_ref())?;
     let rho1_loop = if mu_loop > 0.0 { (beta / mu_loop).sqrt() } else { 0.0 };
-    let ok = q_min > 0.0 && cross <= CROSS_TERM_TOL && (rho1_loop - rho1).abs() <= RHO1_TOL * rho1;
+    let kappa_q = if q_min > 0.0 { max_eig_sym(q.as_ref())? / q_min } else { f64::INFINITY };
+    let ok = q_min > 0.0 && cross <= CROSS_TERM_TOL && (rho1_loop - rho1).abs() <= rho1_tolerance(kappa_q) * rho1;
     Ok(Certificate { mu, rho1, rho1_loop, mu_loop, beta, q_min, cross_term: cross, decay_gen, kappa_p, p, ok })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The ρ₁ agreement tolerance: 1e-5 for well-conditioned loops, 10·κ(Q)·ε beyond κ ≈ 4.5e9.
+    #[test]
+    fn rho1_tolerance_follows_the_conditioning_of_q() {
+        assert_eq!(rho1_tolerance(1.0), RHO1_TOL);
+        assert_eq!(rho1_tolerance(1e9), RHO1_TOL);
+        assert!((rho1_tolerance(1e13) - 1e14 * f64::EPSILON).abs() < 1e-12);
+        assert_eq!(rho1_tolerance(f64::INFINITY), f64::INFINITY);
+    }
 
     #[test]
     fn pinv_of_a_selector_and_of_an_invertible_matrix() {
