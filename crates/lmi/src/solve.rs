@@ -517,42 +517,10 @@ impl Problem {
         let status_name = format!("{:?}", sol.status);
         let (status, values, verification, x_out) = match sol.status {
             C::PrimalInfeasible | C::AlmostPrimalInfeasible => {
-                let cert = check_infeasibility(data, &z, settings);
-                let status = if cert.accepted {
-                    Status::Infeasible
-                } else {
-                    Status::NumericallyUncertain {
-                        reason: format!(
-                            "Clarabel reported {status_name}, but its certificate failed the check: {}",
-                            cert.detail
-                        ),
-                    }
-                };
-                (
-                    status,
-                    nan_values(self),
-                    Verification { constraints: vec![], optimality: None, certificate: Some(cert) },
-                    None,
-                )
+                certified(Status::Infeasible, check_infeasibility(data, &z, settings), &status_name, nan_values(self))
             }
             C::DualInfeasible | C::AlmostDualInfeasible => {
-                let cert = check_unboundedness(data, &x, q, settings);
-                let status = if cert.accepted {
-                    Status::Unbounded
-                } else {
-                    Status::NumericallyUncertain {
-                        reason: format!(
-                            "Clarabel reported {status_name}, but its certificate failed the check: {}",
-                            cert.detail
-                        ),
-                    }
-                };
-                (
-                    status,
-                    nan_values(self),
-                    Verification { constraints: vec![], optimality: None, certificate: Some(cert) },
-                    None,
-                )
+                certified(Status::Unbounded, check_unboundedness(data, &x, q, settings), &status_name, nan_values(self))
             }
             other => {
                 let values = values_from(self, &x);
@@ -607,6 +575,24 @@ impl Problem {
             clarabel_time,
         })
     }
+}
+
+/// The outcome of a claimed infeasibility or unboundedness certificate: `claimed` if it passed
+/// its independent check, otherwise numerically uncertain with the check's detail.
+fn certified(
+    claimed: Status,
+    cert: CertificateCheck,
+    status_name: &str,
+    values: Vec<Mat<f64>>,
+) -> (Status, Vec<Mat<f64>>, Verification, Option<Vec<f64>>) {
+    let status = if cert.accepted {
+        claimed
+    } else {
+        Status::NumericallyUncertain {
+            reason: format!("Clarabel reported {status_name}, but its certificate failed the check: {}", cert.detail),
+        }
+    };
+    (status, values, Verification { constraints: vec![], optimality: None, certificate: Some(cert) }, None)
 }
 
 fn describe_violation(c: &ConstraintCheck) -> String {
